@@ -629,6 +629,127 @@ TEST(HinfOutputFeedbackTest, SlicotSb10fdDocumentationExample) {
   EXPECT_LT(HinfNorm(ClosedLoop(p, near.controller)).norm, 1.02 * g.gamma_opt);
 }
 
+// Published gamma_opt: the examples of Sec. 6 of P. Benner, R. Byers, V. Mehrmann and H. Xu, "A robust
+// numerical method for the gamma-iteration in H-infinity control", Linear Algebra Appl. 425 (2007) 548-570
+// (values as transcribed, to 13 digits, in F. Poloni's pgdoubling test collection,
+// hInfinityControlExample.m). 6.1 has cross terms C1'D12 != 0 and B1 D21' != 0; 6.2 and 6.3 (their
+// Example 3.1) and 6.4 have D11 != 0, and in 6.2 and 6.4 gamma_opt is set by D11 alone (the Parrott bound),
+// so one Riccati solution is exactly 0.
+struct PublishedGammaOpt {
+  std::string name;
+  GeneralizedPlant plant;
+  double gamma_opt = 0.0;
+};
+
+GeneralizedPlant BbmxExample31(double alpha, double beta, double delta, double eps1, double eps2,
+                               double eta) {
+  GeneralizedPlant p;
+  p.A = -MatrixXd::Identity(2, 2);
+  p.B1 = MatrixXd::Zero(2, 2);
+  p.B1.diagonal() << eps1, eps2;
+  p.B2 = MatrixXd::Ones(2, 1);
+  p.C1 = MatrixXd::Zero(2, 2);
+  p.C1.diagonal() << alpha, beta;
+  p.C2.resize(1, 2);
+  p.C2 << delta, eta;
+  p.D11 = 0.5 * MatrixXd::Identity(2, 2);
+  p.D12.resize(2, 1);
+  p.D12 << 0.0, 1.0;
+  p.D21 = p.D12.transpose();
+  p.D22 = MatrixXd::Zero(1, 1);
+  return p;
+}
+
+std::vector<PublishedGammaOpt> BbmxExamples() {
+  std::vector<PublishedGammaOpt> out;
+  {
+    GeneralizedPlant p;  // Example 6.1, a = 1
+    p.A.resize(5, 5);
+    p.A << -1, 0, 1, -2, 1, 0, -100, 0, 0, 0, 0, 0, 0, -2, 1, 0, 0, 0, 0, 1, 0, 0, 0, 3, 2;
+    p.B1.resize(5, 1);
+    p.B1 << 1, 0, 1, 0, 0;
+    p.B2.resize(5, 1);
+    p.B2 << 0, -90, 0, 0, 1;
+    p.C1 = MatrixXd::Zero(2, 5);
+    p.C1(0, 0) = 1.0;
+    p.C1(1, 1) = 1.0;
+    p.C2.resize(1, 5);
+    p.C2 << 0, 0, 1, -2, 1;
+    p.D11 = MatrixXd::Zero(2, 1);
+    p.D12.resize(2, 1);
+    p.D12 << 0, 1;
+    p.D21 = MatrixXd::Ones(1, 1);
+    p.D22 = MatrixXd::Zero(1, 1);
+    out.push_back({"6.1", p, 7.853923684022});
+  }
+  out.push_back({"6.2", BbmxExample31(1, 1, 1, 0, 0, 1), 0.5});
+  out.push_back({"6.3", BbmxExample31(1, 1, 1, 0, 1, 1), 0.8062257748299});
+  {
+    GeneralizedPlant p;  // Example 6.4, alpha = 3: gamma_opt = alpha
+    p.A = MatrixXd::Zero(2, 2);
+    p.A.diagonal() << 2, -1;
+    p.B1.resize(2, 2);
+    p.B1 << 0, 1, 0, 1;
+    p.B2.resize(2, 1);
+    p.B2 << -1, -2;
+    p.C1 = MatrixXd::Identity(2, 2);
+    p.C2.resize(1, 2);
+    p.C2 << 4, -2;
+    p.D11 = MatrixXd::Zero(2, 2);
+    p.D11.diagonal() << 3, -1;
+    p.D12.resize(2, 1);
+    p.D12 << 0, 1;
+    p.D21.resize(1, 2);
+    p.D21 << 0, 1;
+    p.D22 = MatrixXd::Zero(1, 1);
+    out.push_back({"6.4", p, 3.0});
+  }
+  return out;
+}
+
+TEST(HinfOutputFeedbackTest, PublishedGammaOptOfBennerByersMehrmannXu2007) {
+  for (const PublishedGammaOpt& ex : BbmxExamples()) {
+    const GammaOptResult g = HinfGammaOptOutputFeedback(ex.plant, 1e-10);
+    ASSERT_EQ(g.status, HinfStatus::kOk) << "example " << ex.name;
+    // 13 published digits; the bisection bracket is 1e-10 wide (relative); measured agreement: 8.1e-11 or
+    // better.
+    EXPECT_NEAR(g.gamma_opt, ex.gamma_opt, 2e-10 * ex.gamma_opt) << "example " << ex.name;
+    EXPECT_LE(g.lower, ex.gamma_opt * (1.0 + 1e-12)) << "example " << ex.name;
+    for (const double f : {1.001, 1.01, 1.1}) {
+      const double gamma = f * ex.gamma_opt;
+      const HinfOutputFeedbackResult r = HinfOutputFeedback(ex.plant, gamma);
+      ASSERT_EQ(r.status, HinfStatus::kOk) << "example " << ex.name << " gamma " << gamma;
+      const StateSpace cl = ClosedLoop(ex.plant, r.controller);
+      EXPECT_TRUE(AllStable(Eig(cl.A))) << "example " << ex.name;
+      const HinfNormResult norm = HinfNorm(cl);
+      ASSERT_EQ(norm.status, HinfStatus::kOk);
+      EXPECT_LT(norm.norm, gamma) << "example " << ex.name;
+      EXPECT_GE(norm.norm, ex.gamma_opt * (1.0 - 1e-9))
+          << "no controller beats gamma_opt; example " << ex.name;
+    }
+    EXPECT_EQ(HinfOutputFeedback(ex.plant, 0.999 * ex.gamma_opt).status, HinfStatus::kGammaTooSmall)
+        << "example " << ex.name;
+  }
+}
+
+TEST(HinfOutputFeedbackTest, FeasibilityIsMonotoneInGamma) {
+  // Every gamma above gamma_opt is feasible and every gamma below is not, on a dense grid. Regression: with
+  // X >= 0 judged only relative to ||X||, the exactly-zero Y of example 6.4 (formed as -eps I) failed the
+  // test at about 1 gamma in 10 above gamma_opt.
+  for (const PublishedGammaOpt& ex : BbmxExamples()) {
+    int infeasible_above = 0, feasible_below = 0;
+    for (int i = 0; i < 400; ++i) {
+      const double above = ex.gamma_opt * (1.0005 + 0.005 * i);
+      const HinfOutputFeedbackResult r = HinfOutputFeedback(ex.plant, above);
+      if (r.status != HinfStatus::kOk || !(r.closed_loop_norm < above)) ++infeasible_above;
+      const double below = ex.gamma_opt * (0.9995 - 0.002 * i);
+      if (HinfOutputFeedback(ex.plant, below).status != HinfStatus::kGammaTooSmall) ++feasible_below;
+    }
+    EXPECT_EQ(infeasible_above, 0) << "example " << ex.name;
+    EXPECT_EQ(feasible_below, 0) << "example " << ex.name;
+  }
+}
+
 TEST(HinfOutputFeedbackTest, RandomPlantsClosedLoop) {
   for (const double d11 : {0.0, 0.3}) {
     for (std::uint64_t seed = 11; seed <= 14; ++seed) {

@@ -16,6 +16,10 @@
 //            Letters 15, 1990.
 //   [BS90]   N. A. Bruinsma & M. Steinbuch, "A fast algorithm to compute the H-infinity-norm of a transfer
 //            function matrix", Systems & Control Letters 14, 1990.
+//   [BBMX07] P. Benner, R. Byers, V. Mehrmann & H. Xu, "A robust numerical method for the gamma-iteration in
+//            H-infinity control", Linear Algebra Appl. 425, 2007: the examples of Sec. 6 with published
+//            gamma_opt (tests/control/hinf_test.cc).
+//   [Hig02]  N. J. Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., SIAM, 2002.
 #include "qtune/control/hinf.h"
 
 #include <fmt/format.h>
@@ -24,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <utility>
@@ -282,6 +287,45 @@ HinfStatus MapCareStatus(CareStatus s) {
   return HinfStatus::kNumericalFailure;
 }
 
+// One Riccati equation of an existence test, A'X + XA - XGX + Q = 0, as formed from the plant, with the
+// rounding committed while forming G and Q. That rounding matters where a term cancels: in example 6.4 of
+// [BBMX07] the Y equation's Q = B1 B1' - B1 D.1' R~^-1 D.1 B1' is exactly 0 but is computed as -eps, so the
+// exact solution of the computed equation is -1e-16 I, "not >= 0" by any test relative to ||X||. A negative
+// eigenvalue of X within what the data's own rounding can move is no evidence that gamma is too small.
+struct FormedRiccati {
+  MatrixXd a, g, q;
+  double g_err = 0.0, q_err = 0.0;  // Frobenius-norm bounds of the rounding in g and q (FormingError)
+};
+
+// Bound on the rounding of a formed sum of products, given the Frobenius norms of its terms and a bound k on
+// their inner dimensions: |fl(AB) - AB| <= k u |A||B| elementwise (u = eps/2 [Hig02, Sec. 3.5]), twice that
+// for three factors, one more rounding per addition; || |A||B| ||_F <= ||A||_F ||B||_F.
+double FormingError(Index k, std::initializer_list<double> term_norms) {
+  double sum = 0.0;
+  for (double t : term_norms) sum += t;
+  return static_cast<double>(2 * k + 2) * kEps * sum;
+}
+
+// Is the symmetric X numerically >= 0? Its eigenvalues move by at most ||dX|| (Weyl). To first order dX
+// solves Ac'dX + dX Ac = -(F + dQ + dA'X + X dA - X dG X), Ac = A - G X, F the computed residual. The terms
+// carrying a factor X vanish on X's null vectors, so they hardly move an eigenvalue near 0 (bounding them by
+// ||X|| ||dA|| and ||X||^2 ||dG|| would, near gamma_opt, where ||X|| is large, accept gammas 1e-7 below it);
+// the ones that do are F and dQ:
+//   |d lambda_min| <~ (||F|| + q_err) / sep,  sep ~ 2 min |Re lambda(Ac)|
+// (sep of the Lyapunov operator is at most that and equal to it for normal Ac: an estimate, not a bound),
+// plus a few ulps of ||X||, and never stricter than relative_floor ||X||.
+bool NumericallyPsd(const FormedRiccati& eq, const MatrixXd& x, const VectorXcd& poles,
+                    double relative_floor) {
+  const MatrixXd atx = eq.a.transpose() * x;
+  const MatrixXd f = atx + atx.transpose() - x * eq.g * x + eq.q;
+  double sep = kInf;
+  for (const cd& l : poles) sep = std::min(sep, 2.0 * std::abs(l.real()));
+  const VectorXd w = SymmetricEigenvalues(x);
+  const double x_norm = w.cwiseAbs().maxCoeff();
+  const double forward = (f.norm() + eq.q_err) / sep + 10.0 * static_cast<double>(x.rows()) * kEps * x_norm;
+  return w[0] >= -std::max(relative_floor * x_norm, forward);
+}
+
 // The existence test "a stabilizing X >= 0 of A'X + XA - XGX + Q = 0" of hinf.h. As gamma decreases to
 // gamma_opt the stabilizing X typically blows up (||X|| ~ 1/(gamma - gamma_opt)); its relative residual then
 // has a floor ~ eps ||G|| ||X||^2 / ||XGX|| set by the cancellation in evaluating the equation itself, so
@@ -290,27 +334,33 @@ HinfStatus MapCareStatus(CareStatus s) {
 // -> -A', G <-> Q) the same stable subspace has the basis [U21; U11], so P = U11 U21^-1 is the stabilizing
 // solution of that equation. P stays well conditioned as X blows up and has the inertia of X. Its smallest
 // eigenvalue goes through 0 at gamma_opt, only ~2e-4 ||P|| (gamma - gamma_opt)/gamma_opt away from it on the
-// attitude plant, so its sign is judged against P's own forward-error estimate ||F(P)|| / sep, sep ~ 2 min
-// |Re lambda| (a symmetric matrix's eigenvalues move by at most ||dP||), not against the relative 1e-10 ||P||
-// of SolveCareGeneral. On the attitude plant this moves the numerical feasibility boundary from ~4e-6 to
-// ~1e-9 relative to gamma_opt. The X returned is then less accurate (its residual says by how much); the
-// synthesis functions verify the closed loop anyway.
-CareResult SolveForExistence(const MatrixXd& a, const MatrixXd& g, const MatrixXd& q, int* solves) {
-  CareResult x = SolveCareGeneral(a, g, q);
-  ++*solves;
-  if (x.status != CareStatus::kIllConditioned || x.X.size() == 0) return x;
-  CareOptions no_psd;
+// attitude plant, so its sign is judged against P's own forward-error estimate (NumericallyPsd), not against
+// the relative 1e-10 ||P|| of SolveCareGeneral. On the attitude plant this moves the numerical feasibility
+// boundary from ~4e-6 to ~1e-9 relative to gamma_opt. The X returned is then less accurate (its residual
+// says by how much); the synthesis functions verify the closed loop anyway.
+CareResult SolveForExistence(const FormedRiccati& eq, int* solves) {
+  CareOptions no_psd;  // X >= 0 is judged here, with the forming errors SolveCareGeneral cannot know
   no_psd.require_psd = false;
-  const CareResult p = SolveCareGeneral(-a.transpose(), q, g, no_psd);
+  CareResult x = SolveCareGeneral(eq.a, eq.g, eq.q, no_psd);
+  ++*solves;
+  if (x.status == CareStatus::kOk) {
+    // The floor is SolveCareGeneral's own relative tolerance (riccati.h), so a well-formed equation is
+    // judged as before.
+    if (!NumericallyPsd(eq, x.X, x.closed_loop_poles, 1e-10)) x.status = CareStatus::kNotPositiveSemidefinite;
+    return x;
+  }
+  if (x.status != CareStatus::kIllConditioned || x.X.size() == 0) return x;
+  FormedRiccati swapped;  // -A P - P A' - P Q P + G = 0, the same equation for P = X^-1
+  swapped.a = -eq.a.transpose();
+  swapped.g = eq.q;
+  swapped.q = eq.g;
+  swapped.g_err = eq.q_err;
+  swapped.q_err = eq.g_err;
+  const CareResult p = SolveCareGeneral(swapped.a, swapped.g, swapped.q, no_psd);
   ++*solves;
   if (p.status != CareStatus::kOk) return x;
-  const MatrixXd& pm = p.X;
-  const MatrixXd f = -a * pm - pm * a.transpose() - pm * q * pm + g;  // residual of the swapped equation
-  double sep = kInf;
-  for (const cd& l : p.closed_loop_poles) sep = std::min(sep, 2.0 * std::abs(l.real()));
-  const VectorXd w = SymmetricEigenvalues(pm);
-  const double tol = f.norm() / sep + 10.0 * static_cast<double>(pm.rows()) * kEps * w.cwiseAbs().maxCoeff();
-  x.status = w[0] >= -tol ? CareStatus::kOk : CareStatus::kNotPositiveSemidefinite;
+  x.status = NumericallyPsd(swapped, p.X, p.closed_loop_poles, 0.0) ? CareStatus::kOk
+                                                                    : CareStatus::kNotPositiveSemidefinite;
   return x;
 }
 
@@ -395,6 +445,7 @@ struct StateFeedbackProblem {
   bool stabilizable = false;  // (A, B2), by the Hautus test
   Eigen::LLT<MatrixXd> r;
   MatrixXd a_tilde, g2, w, q_tilde;
+  double g2_err = 0.0, w_err = 0.0, q_err = 0.0;  // forming errors (FormedRiccati)
 };
 
 StateFeedbackProblem MakeStateFeedbackProblem(const GeneralizedPlant& p) {
@@ -411,6 +462,10 @@ StateFeedbackProblem MakeStateFeedbackProblem(const GeneralizedPlant& p) {
   sf.g2 = Symmetrized(l_inv_b2t.transpose() * l_inv_b2t);
   sf.w = Symmetrized(p.B1 * p.B1.transpose());
   sf.q_tilde = Symmetrized(p.C1.transpose() * p.C1 - e.transpose() * e);
+  const Index k = p.A.rows() + p.B2.cols() + p.C1.rows();  // bounds every inner dimension above
+  sf.g2_err = FormingError(k, {l_inv_b2t.squaredNorm()});
+  sf.w_err = FormingError(k, {p.B1.squaredNorm()});
+  sf.q_err = FormingError(k, {p.C1.squaredNorm(), e.squaredNorm()});
   return sf;
 }
 
@@ -422,7 +477,14 @@ struct StateFeedbackTest {
 
 StateFeedbackTest TestStateFeedback(const StateFeedbackProblem& sf, double gamma) {
   StateFeedbackTest t;
-  t.care = SolveForExistence(sf.a_tilde, sf.g2 - sf.w / (gamma * gamma), sf.q_tilde, &t.solves);
+  const double g2 = gamma * gamma;
+  FormedRiccati eq;
+  eq.a = sf.a_tilde;
+  eq.g = sf.g2 - sf.w / g2;
+  eq.q = sf.q_tilde;
+  eq.g_err = sf.g2_err + sf.w_err / g2 + FormingError(1, {eq.g.norm()});
+  eq.q_err = sf.q_err;
+  t.care = SolveForExistence(eq, &t.solves);
   t.status = MapCareStatus(t.care.status);
   return t;
 }
@@ -564,19 +626,30 @@ OutputFeedbackTest TestOutputFeedback(const OutputFeedbackProblem& of, double ga
     return t;
   }
   // X equation: A - B R^-1 D1.'C1, G = B R^-1 B', Q = C1'C1 - C1'D1. R^-1 D1.'C1.
+  // Forming errors (FormedRiccati): every inner dimension is at most k; R^-1 from an LU carries a relative
+  // error ~ kappa(R) eps, hence the factor 1 + kappa.
+  const Index k = d.n + m + pp;
+  const double rx = t.r_inv_x.norm() * (1.0 + r.norm() * t.r_inv_x.norm());
+  const double ry = t.rt_inv_y.norm() * (1.0 + rt.norm() * t.rt_inv_y.norm());
   const MatrixXd d1c1 = of.d1dot.transpose() * of.c1;
-  const MatrixXd ax = p.A - of.b * t.r_inv_x * d1c1;
-  const MatrixXd gx = Symmetrized(of.b * t.r_inv_x * of.b.transpose());
-  const MatrixXd qx = Symmetrized(of.c1.transpose() * of.c1 - d1c1.transpose() * t.r_inv_x * d1c1);
-  t.x = SolveForExistence(ax, gx, qx, &t.solves);
+  FormedRiccati ex;
+  ex.a = p.A - of.b * t.r_inv_x * d1c1;
+  ex.g = Symmetrized(of.b * t.r_inv_x * of.b.transpose());
+  ex.q = Symmetrized(of.c1.transpose() * of.c1 - d1c1.transpose() * t.r_inv_x * d1c1);
+  ex.g_err = FormingError(k, {of.b.squaredNorm() * rx});
+  ex.q_err = FormingError(k, {of.c1.squaredNorm(), d1c1.squaredNorm() * rx});
+  t.x = SolveForExistence(ex, &t.solves);
   t.status = MapCareStatus(t.x.status);
   if (t.status != HinfStatus::kOk) return t;
   // Y equation (the dual): (A - B1 D.1' R~^-1 C)', G = C' R~^-1 C, Q = B1 B1' - B1 D.1' R~^-1 D.1 B1'.
   const MatrixXd b1d1 = of.b1 * of.ddot1.transpose();
-  const MatrixXd ay = (p.A - b1d1 * t.rt_inv_y * of.c).transpose();
-  const MatrixXd gy = Symmetrized(of.c.transpose() * t.rt_inv_y * of.c);
-  const MatrixXd qy = Symmetrized(of.b1 * of.b1.transpose() - b1d1 * t.rt_inv_y * b1d1.transpose());
-  t.y = SolveForExistence(ay, gy, qy, &t.solves);
+  FormedRiccati ey;
+  ey.a = (p.A - b1d1 * t.rt_inv_y * of.c).transpose();
+  ey.g = Symmetrized(of.c.transpose() * t.rt_inv_y * of.c);
+  ey.q = Symmetrized(of.b1 * of.b1.transpose() - b1d1 * t.rt_inv_y * b1d1.transpose());
+  ey.g_err = FormingError(k, {of.c.squaredNorm() * ry});
+  ey.q_err = FormingError(k, {of.b1.squaredNorm(), b1d1.squaredNorm() * ry});
+  t.y = SolveForExistence(ey, &t.solves);
   t.status = MapCareStatus(t.y.status);
   if (t.status != HinfStatus::kOk) return t;
   // Coupling condition rho(XY) < gamma^2 (XY is similar to X^1/2 Y X^1/2 >= 0, so its spectrum is real >= 0).
