@@ -3,11 +3,14 @@
 //
 // --input: matrices as row-major nested arrays. care, lqr: A, B, Q, R (optional S, the cross term); hinf: A, B1,
 // B2, C1, C2, D11, D12, D21, D22, optional "gamma" and "mode": "state-feedback" | "output-feedback" (default
-// state-feedback; without gamma, gamma_opt is computed and gamma = 1.01 gamma_opt).
+// state-feedback; without gamma, gamma_opt is computed and gamma = 1.01 gamma_opt), optional "gamma_rel_tol"
+// (the relative width of the final gamma_opt bracket, in (0, 1), default 1e-6). Every file may carry "name" and
+// "source" strings, as the data files do; any other key is an error (a misspelt "gamma" must not be ignored).
 // --params: the quadrotor hover attitude model (Eq. 70) with the weights of a parameter set, plus the Sec. 2.6
 // checks (controllability rank, Routh-Hurwitz of the PID channels, closed-loop eigenvalues).
 #include <cstdio>
 #include <fstream>
+#include <initializer_list>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -55,6 +58,22 @@ json ReadInput(const std::string& file) {
     std::string what = e.what();
     for (char& c : what) if (c == '\n') c = ' ';
     throw InvalidInput(fmt::format("--input {}: malformed JSON ({})", file, what));
+  }
+}
+
+// Rejects keys outside `allowed` and the documentation keys "name" and "source" (which must be strings).
+void RequireKnownKeys(const json& in, const std::string& file, std::initializer_list<const char*> allowed) {
+  std::string expected;
+  for (const char* k : allowed) expected += (expected.empty() ? "" : ", ") + std::string(k);
+  for (const auto& [key, value] : in.items()) {
+    if (key == "name" || key == "source") {
+      if (!value.is_string()) throw InvalidInput(fmt::format("--input {}: '{}' must be a string", file, key));
+      continue;
+    }
+    bool known = false;
+    for (const char* k : allowed) known = known || key == k;
+    if (!known)
+      throw InvalidInput(fmt::format("--input {}: unknown key '{}' (expected {}, name, source)", file, key, expected));
   }
 }
 
@@ -121,6 +140,7 @@ void Print(const json& doc) {
 }
 
 json SynthCareOrLqr(const json& in, const std::string& file, bool lqr) {
+  RequireKnownKeys(in, file, {"A", "B", "Q", "R", "S"});
   const Eigen::MatrixXd A = Matrix(in, file, "A"), B = Matrix(in, file, "B"), Q = Matrix(in, file, "Q"),
                         R = Matrix(in, file, "R"), S = Matrix(in, file, "S", false);
   json doc;
@@ -143,6 +163,8 @@ json SynthCareOrLqr(const json& in, const std::string& file, bool lqr) {
 }
 
 json SynthHinf(const json& in, const std::string& file) {
+  RequireKnownKeys(in, file,
+                   {"A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22", "gamma", "mode", "gamma_rel_tol"});
   control::GeneralizedPlant g;
   g.A = Matrix(in, file, "A");
   g.B1 = Matrix(in, file, "B1");
@@ -167,9 +189,19 @@ json SynthHinf(const json& in, const std::string& file) {
     if (!(std::isfinite(gamma) && gamma > 0))
       throw InvalidInput(fmt::format("--input {}: 'gamma' must be positive, got {}", file, gamma));
   }
-  const control::GammaOptResult opt =
-      state_feedback ? control::HinfGammaOptStateFeedback(g) : control::HinfGammaOptOutputFeedback(g);
+  double rel_tol = 1e-6;
+  if (in.contains("gamma_rel_tol")) {
+    const json& t = in["gamma_rel_tol"];
+    if (!t.is_number() || !(t.get<double>() > 0.0 && t.get<double>() < 1.0))
+      throw InvalidInput(fmt::format("--input {}: 'gamma_rel_tol' must be a number in (0, 1), got {}", file, t.dump()));
+    rel_tol = t.get<double>();
+  }
+  const control::GammaOptResult opt = state_feedback ? control::HinfGammaOptStateFeedback(g, rel_tol)
+                                                     : control::HinfGammaOptOutputFeedback(g, rel_tol);
+  doc["gamma_rel_tol"] = rel_tol;
+  // gamma_opt lies in (gamma_lower, gamma_opt]: the final bisection bracket.
   doc["gamma_opt"] = opt.status == control::HinfStatus::kOk ? Number(opt.gamma_opt) : json(nullptr);
+  doc["gamma_lower"] = opt.status == control::HinfStatus::kOk ? Number(opt.lower) : json(nullptr);
   if (gamma == 0.0) {
     if (opt.status != control::HinfStatus::kOk) {
       doc["status"] = std::string(control::HinfStatusName(opt.status));

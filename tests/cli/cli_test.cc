@@ -609,6 +609,44 @@ TEST_F(Cli, SynthHinfOutputFeedbackFromMatrices) {
   const auto mode = Write("mode.json", R"({"A": [[-1]], "B1": [[1, 0]], "B2": [[1]], "C1": [[1], [0]], "C2": [[1]],
     "D11": [[0, 0], [0, 0]], "D12": [[0], [1]], "D21": [[0, 1]], "D22": [[0]], "mode": "observer"})");
   ExpectError(Run({"synth", "hinf", "--input", mode.string()}), 1, {mode.string(), "'observer'"});
+  // A misspelt key is an error, not a silent default; so is a tolerance outside (0, 1).
+  const auto typo = Write("typo.json", R"({"A": [[-1]], "B1": [[1, 0]], "B2": [[1]], "C1": [[1], [0]], "C2": [[1]],
+    "D11": [[0, 0], [0, 0]], "D12": [[0], [1]], "D21": [[0, 1]], "D22": [[0]], "gama": 3})");
+  ExpectError(Run({"synth", "hinf", "--input", typo.string()}), 1, {typo.string(), "unknown key 'gama'"});
+  const auto tol = Write("tol.json", R"({"A": [[-1]], "B1": [[1, 0]], "B2": [[1]], "C1": [[1], [0]], "C2": [[1]],
+    "D11": [[0, 0], [0, 0]], "D12": [[0], [1]], "D21": [[0, 1]], "D22": [[0]], "gamma_rel_tol": 0})");
+  ExpectError(Run({"synth", "hinf", "--input", tol.string()}), 1, {tol.string(), "'gamma_rel_tol'", "(0, 1)"});
+  const auto lqr = Write("lqr.json", R"({"A": [[0]], "B": [[1]], "Q": [[1]], "R": [[1]], "gamma": 2})");
+  ExpectError(Run({"synth", "lqr", "--input", lqr.string()}), 1, {lqr.string(), "unknown key 'gamma'"});
+}
+
+TEST_F(Cli, SynthHinfPublishedExamplesInData) {
+  // data/synth/: the published gamma_opt of Benner, Byers, Mehrmann & Xu (2007), Sec. 6, through the CLI at a
+  // bracket of relative width 1e-10 (the library test, tests/control/hinf_test.cc, has the same examples).
+  const std::vector<std::pair<std::string, double>> published = {
+      {"6.1", 7.853923684022}, {"6.2", 0.5}, {"6.3", 0.8062257748299}, {"6.4", 3.0}};
+  for (const auto& [example, gamma_opt] : published) {
+    const fs::path src = fs::path(QTUNE_SOURCE_DATA_DIR) / "synth" / ("bbmx07-example-" + example + ".json");
+    json in = json::parse(ReadAll(src));
+    in["gamma_rel_tol"] = 1e-10;
+    const auto file = Write("example.json", in.dump());
+    const Result r = Run({"synth", "hinf", "--input", file.string(), "--format", "json"});
+    ASSERT_EQ(r.code, 0) << example << ": " << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["status"], "ok") << example;
+    EXPECT_NEAR(j["gamma_opt"].get<double>(), gamma_opt, 2e-10 * gamma_opt) << example;
+    EXPECT_LE(j["gamma_lower"].get<double>(), gamma_opt * (1.0 + 1e-12)) << example;
+    EXPECT_LT(j["closed_loop_norm"].get<double>(), j["gamma"].get<double>()) << example;
+  }
+  // The SB10FD example at its own gamma = 15.
+  const Result r = Run({"synth", "hinf", "--input",
+                        (fs::path(QTUNE_SOURCE_DATA_DIR) / "synth" / "slicot-sb10fd-example.json").string(),
+                        "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["gamma"], 15.0);
+  EXPECT_NEAR(j["Dk"][0][0].get<double>(), 0.0554, 6e-5);
+  EXPECT_NEAR(j["Dk"][1][0].get<double>(), -0.3195, 6e-5);
 }
 
 }  // namespace

@@ -630,7 +630,7 @@ TEST(HinfOutputFeedbackTest, SlicotSb10fdDocumentationExample) {
 }
 
 // Published gamma_opt: the examples of Sec. 6 of P. Benner, R. Byers, V. Mehrmann and H. Xu, "A robust
-// numerical method for the gamma-iteration in H-infinity control", Linear Algebra Appl. 425 (2007) 548-570
+// numerical method for the gamma-iteration in H-infinity control", Linear Algebra Appl. 425 (2007)
 // (values as transcribed, to 13 digits, in F. Poloni's pgdoubling test collection,
 // hInfinityControlExample.m). 6.1 has cross terms C1'D12 != 0 and B1 D21' != 0; 6.2 and 6.3 (their
 // Example 3.1) and 6.4 have D11 != 0, and in 6.2 and 6.4 gamma_opt is set by D11 alone (the Parrott bound),
