@@ -427,6 +427,52 @@ TEST(HinfStateFeedbackTest, CrossTermAndRandomPlants) {
   }
 }
 
+TEST(HinfStateFeedbackTest, DecoupledSlowModeLeavesGammaOptUnchanged) {
+  // A mode at -1e-6 that is neither controlled, disturbed nor seen, and the plant time-scaled by c = 1e3 (A -> c A,
+  // B -> sqrt(c) B, C -> sqrt(c) C leaves gamma_opt unchanged): gamma_opt is that of the 4-state plant. The slow
+  // mode makes sep(Ac) ~ 2e-6, so an error estimate e / sep excused an X whose eigenvalue was -||X||, and gammas
+  // 0.4 % below gamma_opt passed (found in review); the estimate along each eigenvector (hinf.cc,
+  // NumericallyPsd) does not see the slow mode.
+  MatrixXd a0(4, 4), b10(4, 2), b20(4, 1), c10(2, 4);
+  a0 << -0.4, -0.2, -0.5, -0.3, 0.7, 0.7, -0.2, 0.4, -0.8, -0.9, 0.1, 0.5, 0.2, 0.6, 0.2, 1;
+  b10 << -0.9, 0.4, 1, 0, 0.4, -0.1, -0.8, -0.7;
+  b20 << -0.2, 0.3, 0.4, 0.1;
+  c10 << -0.4, 0.8, 0.9, -0.8, -0.6, -0.3, -0.7, -0.3;
+  GeneralizedPlant p0;
+  p0.A = a0;
+  p0.B1 = b10;
+  p0.B2 = b20;
+  p0.C1 = c10;
+  p0.D11 = MatrixXd::Zero(2, 2);
+  p0.D12 = MatrixXd::Zero(2, 1);
+  p0.D12(1, 0) = 1.0;
+  const double c = 1e3, s = std::sqrt(c);
+  GeneralizedPlant p = p0;
+  p.A = MatrixXd::Zero(5, 5);
+  p.A.topLeftCorner(4, 4) = c * a0;
+  p.A(4, 4) = -1e-6;
+  p.B1 = MatrixXd::Zero(5, 2);
+  p.B1.topRows(4) = s * b10;
+  p.B2 = MatrixXd::Zero(5, 1);
+  p.B2.topRows(4) = s * b20;
+  p.C1 = MatrixXd::Zero(2, 5);
+  p.C1.leftCols(4) = s * c10;
+  const GammaOptResult g0 = HinfGammaOptStateFeedback(p0, 1e-10);
+  const GammaOptResult g = HinfGammaOptStateFeedback(p, 1e-10);
+  ASSERT_EQ(g0.status, HinfStatus::kOk);
+  ASSERT_EQ(g.status, HinfStatus::kOk);
+  // Measured: +1.5e-6 (the slow, ill-conditioned direction costs a few digits; within the tuning's 1e-6-wide
+  // bracket times a small factor).
+  EXPECT_NEAR(g.gamma_opt, g0.gamma_opt, 1e-5 * g0.gamma_opt);
+  for (const double below : {1e-4, 1e-3, 1e-2, 1e-1}) {
+    EXPECT_EQ(HinfStateFeedback(p, (1.0 - below) * g0.gamma_opt).status, HinfStatus::kGammaTooSmall)
+        << "relative distance below gamma_opt " << below;
+  }
+  const HinfStateFeedbackResult r = HinfStateFeedback(p, 1.01 * g0.gamma_opt);
+  ASSERT_EQ(r.status, HinfStatus::kOk);
+  EXPECT_LT(r.closed_loop_norm, 1.01 * g0.gamma_opt);
+}
+
 TEST(HinfStateFeedbackTest, QuadrotorWeightsOfTableA3) {
   for (const bool pso : {true, false}) {
     const GeneralizedPlant p = pso ? QuadrotorPso() : QuadrotorBaseline();

@@ -47,6 +47,7 @@ using detail::Ld;
 using detail::MaxAbs;
 using detail::SingularValues;
 using detail::Symmetrized;
+using detail::SymmetricEigen;
 using detail::SymmetricEigenvalues;
 
 using Eigen::Index;
@@ -298,32 +299,49 @@ struct FormedRiccati {
 };
 
 // Bound on the rounding of a formed sum of products, given the Frobenius norms of its terms and a bound k on
-// their inner dimensions: |fl(AB) - AB| <= k u |A||B| elementwise (u = eps/2 [Hig02, Sec. 3.5]), twice that
-// for three factors, one more rounding per addition; || |A||B| ||_F <= ||A||_F ||B||_F.
+// their inner dimensions: |fl(AB) - AB| <= k u |A||B| elementwise, 2 k u for three factors (u = eps/2
+// [Hig02, Sec. 3.5]), and || |A||B| ||_F <= ||A||_F ||B||_F; (2k + 2) eps = (4k + 4) u covers three-factor terms
+// and the additions.
 double FormingError(Index k, std::initializer_list<double> term_norms) {
   double sum = 0.0;
   for (double t : term_norms) sum += t;
   return static_cast<double>(2 * k + 2) * kEps * sum;
 }
 
-// Is the symmetric X numerically >= 0? Its eigenvalues move by at most ||dX|| (Weyl). To first order dX
-// solves Ac'dX + dX Ac = -(F + dQ + dA'X + X dA - X dG X), Ac = A - G X, F the computed residual. The terms
-// carrying a factor X vanish on X's null vectors, so they hardly move an eigenvalue near 0 (bounding them by
-// ||X|| ||dA|| and ||X||^2 ||dG|| would, near gamma_opt, where ||X|| is large, accept gammas 1e-7 below it);
-// the ones that do are F and dQ:
-//   |d lambda_min| <~ (||F|| + q_err) / sep,  sep ~ 2 min |Re lambda(Ac)|
-// (sep of the Lyapunov operator is at most that and equal to it for normal Ac: an estimate, not a bound),
-// plus a few ulps of ||X||, and never stricter than relative_floor ||X||.
-bool NumericallyPsd(const FormedRiccati& eq, const MatrixXd& x, const VectorXcd& poles,
-                    double relative_floor) {
+// Is the symmetric X numerically >= 0? To first order the exact solution is X + dX with
+//   Ac'dX + dX Ac + E = 0,  Ac = A - G X,  E = F + dQ (+ terms carrying a factor X),
+// F the computed residual and dQ the rounding in forming Q. Ac is stable and the Lyapunov map L^-1 is monotone,
+// so -e I <= E <= e I with e = ||F|| + q_err gives |v'dX v| <= e v'Z v for every unit v, where Z >= 0 solves
+// Ac'Z + Z Ac + I = 0 (and ||L^-1|| = ||Z||). An eigenvalue lambda < 0 of X with eigenvector v is within its
+// error if lambda >= -e v'Z v. The bound is taken along v, not as e / sep: a slow mode that X does not see (a
+// decoupled disturbance state, sep ~ 1e-6) would otherwise make any X look >= 0. The terms carrying X vanish on
+// X's null vectors, the case this test is for (an X that is exactly 0: example 6.4 of [BBMX07]); they are left
+// out. The first-order picture holds only while the quadratic term is small: the Newton-Kantorovich condition
+// 4 ||Z||^2 ||G|| e < 1 for the Riccati equation (then the exact solution is within 2 ||Z|| e of X). Where it
+// fails (X blowing up near gamma_opt, ||Z|| ~ 1e11 on the attitude plant) no eigenvalue is excused: the
+// computed sign decides. Plus a few ulps of ||X||, and never stricter than relative_floor ||X||. Z costs one
+// Lyapunov solve, made only when X has an eigenvalue below that floor.
+bool NumericallyPsd(const FormedRiccati& eq, const MatrixXd& x, double relative_floor) {
+  VectorXd w;
+  MatrixXd v;
+  if (!SymmetricEigen(x, &w, &v) || !w.allFinite()) return false;
+  const Index n = x.rows();
+  const double x_norm = w.cwiseAbs().maxCoeff();
+  const double floor = std::max(relative_floor, 10.0 * static_cast<double>(n) * kEps) * x_norm;
+  if (w[0] >= -floor) return true;
+  const MatrixXd ac = eq.a - eq.g * x;
+  MatrixXd z;
+  if (!ac.allFinite() || !SolveLyapunov(ac, MatrixXd::Identity(n, n), &z) || !z.allFinite()) return false;
   const MatrixXd atx = eq.a.transpose() * x;
   const MatrixXd f = atx + atx.transpose() - x * eq.g * x + eq.q;
-  double sep = kInf;
-  for (const cd& l : poles) sep = std::min(sep, 2.0 * std::abs(l.real()));
-  const VectorXd w = SymmetricEigenvalues(x);
-  const double x_norm = w.cwiseAbs().maxCoeff();
-  const double forward = (f.norm() + eq.q_err) / sep + 10.0 * static_cast<double>(x.rows()) * kEps * x_norm;
-  return w[0] >= -std::max(relative_floor * x_norm, forward);
+  const double e = f.norm() + eq.q_err;
+  const double z_norm = SymmetricEigenvalues(z).cwiseAbs().maxCoeff();
+  if (!(4.0 * z_norm * z_norm * eq.g.norm() * e < 1.0)) return false;
+  for (Index i = 0; i < n && w[i] < -floor; ++i) {
+    const double along = v.col(i).dot(z * v.col(i));
+    if (w[i] < -(e * along + floor)) return false;
+  }
+  return true;
 }
 
 // The existence test "a stabilizing X >= 0 of A'X + XA - XGX + Q = 0" of hinf.h. As gamma decreases to
@@ -346,7 +364,7 @@ CareResult SolveForExistence(const FormedRiccati& eq, int* solves) {
   if (x.status == CareStatus::kOk) {
     // The floor is SolveCareGeneral's own relative tolerance (riccati.h), so a well-formed equation is
     // judged as before.
-    if (!NumericallyPsd(eq, x.X, x.closed_loop_poles, 1e-10)) x.status = CareStatus::kNotPositiveSemidefinite;
+    if (!NumericallyPsd(eq, x.X, 1e-10)) x.status = CareStatus::kNotPositiveSemidefinite;
     return x;
   }
   if (x.status != CareStatus::kIllConditioned || x.X.size() == 0) return x;
@@ -359,8 +377,7 @@ CareResult SolveForExistence(const FormedRiccati& eq, int* solves) {
   const CareResult p = SolveCareGeneral(swapped.a, swapped.g, swapped.q, no_psd);
   ++*solves;
   if (p.status != CareStatus::kOk) return x;
-  x.status = NumericallyPsd(swapped, p.X, p.closed_loop_poles, 0.0) ? CareStatus::kOk
-                                                                    : CareStatus::kNotPositiveSemidefinite;
+  x.status = NumericallyPsd(swapped, p.X, 0.0) ? CareStatus::kOk : CareStatus::kNotPositiveSemidefinite;
   return x;
 }
 

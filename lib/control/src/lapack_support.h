@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <complex>
 #include <limits>
+#include <utility>
 
 // LAPACKE's complex types default to C99 _Complex, which ISO C++ does not have; std::complex<double> has the
 // same layout (LAPACKE documents this override).
@@ -53,6 +54,18 @@ inline Eigen::VectorXd SymmetricEigenvalues(Eigen::MatrixXd s) {
     w.setConstant(std::numeric_limits<double>::quiet_NaN());
   }
   return w;
+}
+
+// Eigen-decomposition of a symmetric matrix (dsyev): ascending values and orthonormal vectors (columns); false
+// if it fails to converge.
+inline bool SymmetricEigen(Eigen::MatrixXd s, Eigen::VectorXd* values, Eigen::MatrixXd* vectors) {
+  const Eigen::Index n = s.rows();
+  values->resize(n);
+  if (n > 0 && LAPACKE_dsyev(LAPACK_COL_MAJOR, 'V', 'U', Lap(n), s.data(), Ld(n), values->data()) != 0) {
+    return false;
+  }
+  *vectors = std::move(s);
+  return true;
 }
 
 // Singular values (descending) of a complex matrix (zgesvd); empty for an empty matrix, NaN if it fails.

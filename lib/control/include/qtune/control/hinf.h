@@ -16,11 +16,15 @@
 // D21 of full row rank, D22 and (with the usual conditions) D11 are accepted. Returns the controller
 // K(s) = Ck (sI - Ak)^-1 Bk + Dk, u = K y, with X, Y, and the closed-loop H-infinity norm checked.
 //
-// "X >= 0" is judged numerically: an eigenvalue of X below 0 by less than its estimated error (the residual
-// and the rounding in forming the equation's constant term, over the closed-loop separation) counts as 0, so a
-// solution that is exactly 0 (a channel that needs no control, as when gamma_opt is set by D11 alone) is not
-// mistaken for an indefinite one. Checked against published gamma_opt (Benner, Byers, Mehrmann & Xu 2007,
-// Sec. 6: agreement to 1e-10 relative, the bisection tolerance used).
+// "X >= 0" is judged numerically: an eigenvalue of X below 0 by less than its estimated error (the residual and
+// the rounding in forming the equation's constant term, carried along its eigenvector by the closed-loop
+// Lyapunov operator, where that first-order estimate is valid) counts as 0, so a solution that is exactly 0 (a
+// channel that needs no control, as when gamma_opt is set by D11 alone) is not mistaken for an indefinite one.
+// Checked against published gamma_opt (Benner, Byers, Mehrmann & Xu 2007, Sec. 6: agreement to 1e-10 relative,
+// the bisection tolerance used).
+// Near gamma_opt the central controller is ill-conditioned: within about 1e-5 to 1e-3 relative above gamma_opt
+// (plant-dependent) the verified closed-loop norm can come out >= gamma, reported as kNumericalFailure; SPEC.md
+// uses gamma = 1.01 gamma_opt.
 //
 // H-infinity norm of a stable system G(s) = C (sI - A)^-1 B + D: the Boyd-Balakrishnan / Bruinsma-Steinbuch
 // two-step algorithm (level sets of the Hamiltonian of the gamma-test), to a relative tolerance.
