@@ -49,7 +49,7 @@ void RunObjective(benchmark::State& state, const char* family, const char* set_n
   state.counters["J"] = e.cost;
   if (projected) state.counters["projected"] = 1;
   for (const char* name : {"steps", "rhs_calls"}) {
-    if (const auto it = e.metrics.find(name); it != e.metrics.end()) state.counters[name] = it->second;
+    if (const auto v = e.metrics.Find(name)) state.counters[name] = *v;
   }
 }
 void BM_ObjectiveEvaluation_Pid(benchmark::State& state) { RunObjective(state, "pid", "pid-pso"); }
@@ -101,8 +101,7 @@ struct EvalTimes : opt::TraceSink {
     sum += row.seconds;
     max = std::max(max, row.seconds);
     if (row.evaluation.status != opt::EvalStatus::kOk) ++failed;
-    if (const auto it = row.evaluation.metrics.find("rhs_calls"); it != row.evaluation.metrics.end())
-      rhs_calls += it->second;
+    if (const auto v = row.evaluation.metrics.Find("rhs_calls")) rhs_calls += *v;
   }
 };
 

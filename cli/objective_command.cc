@@ -28,7 +28,10 @@ int RunObjective(const ObjectiveOptions& o) {
   const opt::Evaluation e =
       problems::EvaluateObjective(plant, set, scenario, settings.weights, settings.failure_penalty);
   const bool ok = e.status == opt::EvalStatus::kOk;
-  auto part = [&](const char* key) { return e.metrics.count(key) ? Number(e.metrics.at(key)) : json(nullptr); };
+  auto part = [&](const char* key) {
+    const auto v = e.metrics.Find(key);
+    return v ? Number(*v) : json(nullptr);
+  };
   json doc = {{"controller", std::string(control::ControllerName(set.controller))},
               {"parameters", set.name},
               {"scenario", scenario.name},

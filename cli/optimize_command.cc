@@ -77,7 +77,7 @@ int RunOptimize(const OptimizeOptions& o) {
   for (std::size_t i = 0; i < names.size() && i < std::size_t(r.best_x.size()); ++i)
     best[names[i]] = Number(r.best_x[static_cast<Eigen::Index>(i)]);
   json metrics = json::object();
-  for (const auto& [k, v] : r.best.metrics) metrics[k] = Number(v);
+  for (const auto& [k, v] : r.best.metrics) metrics[std::string(k)] = Number(v);
   json doc = {{"problem", problem->Name()},
               {"optimizer", r.solver},
               {"budget", options.budget},

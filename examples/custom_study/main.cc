@@ -40,8 +40,8 @@ class EffortAwareSmc : public qtune::opt::Problem {
     }
     const double j = qtune::problems::Objective(step, {}, scenario_.horizon).total;
     e.cost = j + 0.5 * step.effort_normalized;
-    e.metrics["j"] = j;
-    e.metrics["effort_normalized"] = step.effort_normalized;
+    e.metrics.Set("j", j);
+    e.metrics.Set("effort_normalized", step.effort_normalized);
     return e;
   }
   qtune::model::QuadrotorParams plant_;

@@ -114,9 +114,9 @@ opt::Evaluation EvaluateObjective(const model::QuadrotorParams& plant, const con
     out.status = opt::EvalStatus::kSynthesisFailed;
     return out;
   }
-  if (e.synthesis.performed && std::isfinite(e.synthesis.gamma)) out.metrics["gamma"] = e.synthesis.gamma;
-  out.metrics["steps"] = double(e.sim.stats.steps);
-  out.metrics["rhs_calls"] = double(e.sim.stats.rhs_calls);
+  if (e.synthesis.performed && std::isfinite(e.synthesis.gamma)) out.metrics.Set("gamma", e.synthesis.gamma);
+  out.metrics.Set("steps", double(e.sim.stats.steps));
+  out.metrics.Set("rhs_calls", double(e.sim.stats.rhs_calls));
   if (e.sim.status != ode::Status::kReachedEnd) {
     out.status = opt::EvalStatus::kSimulationFailed;
     return out;
@@ -127,10 +127,10 @@ opt::Evaluation EvaluateObjective(const model::QuadrotorParams& plant, const con
     return out;
   }
   out.cost = j.total;
-  out.metrics["tracking"] = j.tracking;
-  out.metrics["overshoot_penalty"] = j.overshoot_penalty;
-  out.metrics["settling_penalty"] = j.settling_penalty;
-  out.metrics["rate_penalty"] = j.rate_penalty;
+  out.metrics.Set("tracking", j.tracking);
+  out.metrics.Set("overshoot_penalty", j.overshoot_penalty);
+  out.metrics.Set("settling_penalty", j.settling_penalty);
+  out.metrics.Set("rate_penalty", j.rate_penalty);
   return out;
 }
 
@@ -142,7 +142,14 @@ opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
     out.status = opt::EvalStatus::kInvalidPoint;
     return out;
   }
-  return EvaluateObjective(plant_, ToParameterSet(x, "candidate"), scenario_, weights_, failure_penalty_);
+  // One scratch set per thread keeps its capacity, so an evaluation allocates nothing (DESIGN.md: the objective
+  // is a hot path); EvaluateObjective does not re-enter DoEvaluate.
+  thread_local control::ParameterSet set;
+  set.controller = kind_;
+  set.values.assign(x.data(), x.data() + x.size());
+  set.name = "candidate";
+  control::ValidateParameterValues(kind_, set.values, set.name);
+  return EvaluateObjective(plant_, set, scenario_, weights_, failure_penalty_);
 }
 
 ObjectiveSettings LoadObjectiveSettings(const std::string& file) {

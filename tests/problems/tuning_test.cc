@@ -1,14 +1,19 @@
 // The tuning problems and the objective J (Sec. 2.5.2; SPEC.md section 5).
 #include "qtune/problems/tuning.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/problems/test_functions.h"
+
+#include "../support/allocation_counter.h"
 
 namespace qtune::problems {
 namespace {
@@ -56,10 +61,10 @@ TEST(Objective, PartsRecomputedFromTheStepMetrics) {
   const double expected = tracking + 0.8 * os + 0.6 * ts + 0.05 * step.omega_rms;
   const auto e = EvaluateObjective(plant, set, scenario);
   EXPECT_NEAR(e.cost, expected, 1e-12 * expected);
-  EXPECT_NEAR(e.metrics.at("tracking") + e.metrics.at("overshoot_penalty") + e.metrics.at("settling_penalty") +
-                  e.metrics.at("rate_penalty"),
+  EXPECT_NEAR(e.metrics.At("tracking") + e.metrics.At("overshoot_penalty") + e.metrics.At("settling_penalty") +
+                  e.metrics.At("rate_penalty"),
               e.cost, 1e-12 * e.cost);
-  EXPECT_GT(e.metrics.at("overshoot_penalty"), 0.0);  // pid-ga overshoots more than 5 % somewhere
+  EXPECT_GT(e.metrics.At("overshoot_penalty"), 0.0);  // pid-ga overshoots more than 5 % somewhere
 }
 
 TEST(TuningProblem, FailedSimulationIsAFinitePenaltyWithAStatus) {
@@ -71,6 +76,66 @@ TEST(TuningProblem, FailedSimulationIsAFinitePenaltyWithAStatus) {
   EXPECT_EQ(e.status, opt::EvalStatus::kSimulationFailed);
   EXPECT_EQ(e.cost, p.FailurePenalty());
   EXPECT_TRUE(std::isfinite(e.cost));
+}
+
+TEST(TuningProblem, EvaluationAllocatesNothing) {
+  // An objective evaluation is an optimizer's hot path (DESIGN.md): after a warm-up per thread (the trajectory
+  // and metric buffers reach their capacity), PID and SMC candidates allocate nothing at all, counted at malloc
+  // level. LQR and H-infinity candidates allocate only in their gain synthesis (Eigen dynamic matrices and
+  // LAPACKE workspaces, once per candidate); their simulation allocates nothing (tests/sim/closed_loop_test.cc).
+  // Counts measured 2026-12-12: LQR 110, H-infinity about 2,100 per evaluation; bounded here so that a new
+  // allocation in the simulation or the metrics (thousands of samples) would show.
+  const auto plant = io::DefaultPlantParams();
+  const auto scenario = io::ShippedScenario("s1-tuning");
+  for (const char* name : {"pid-pso", "smc-pso", "lqr-pso", "hinf-pso"}) {
+    const auto set = io::ResolveParameterSet(name);
+    const TuningProblem problem(set.controller, plant, scenario);
+    const opt::Vector x = problem.GetBounds().Project(
+        Eigen::Map<const opt::Vector>(set.values.data(), static_cast<Eigen::Index>(set.values.size())));
+    const opt::Evaluation warm = problem.Evaluate(x);
+    ASSERT_EQ(warm.status, opt::EvalStatus::kOk) << name;
+    const long before = g_allocations.load();
+    const opt::Evaluation e = problem.Evaluate(x);
+    const long allocations = g_allocations.load() - before;
+    EXPECT_EQ(e.cost, warm.cost) << name;
+    switch (set.controller) {
+      case control::ControllerKind::kPid:
+      case control::ControllerKind::kSmc:
+        EXPECT_EQ(allocations, 0) << name;
+        break;
+      case control::ControllerKind::kLqr:
+        EXPECT_LE(allocations, 200) << name;
+        break;
+      case control::ControllerKind::kHinf:
+        EXPECT_LE(allocations, 4000) << name;
+        break;
+    }
+  }
+}
+
+TEST(Metrics, InlineNamedValues) {
+  opt::Metrics m;
+  EXPECT_TRUE(m.empty());
+  m.Set("tracking", 1.5);
+  m.Set("rhs_calls", 10.0);
+  m.Set("tracking", 2.5);  // overwrites
+  ASSERT_EQ(m.size(), 2);
+  EXPECT_EQ(m.At("tracking"), 2.5);
+  EXPECT_FALSE(m.Find("gamma").has_value());
+  std::vector<std::string> names;
+  for (const auto& [name, value] : m) names.emplace_back(name);
+  EXPECT_EQ(names, (std::vector<std::string>{"tracking", "rhs_calls"}));  // insertion order
+  EXPECT_THROW(m.At("gamma"), InvalidInput);
+  EXPECT_THROW(m.Set(std::string(opt::Metrics::kMaxNameLength + 1, 'x'), 1.0), InvalidInput);
+  EXPECT_THROW(m.Set("", 1.0), InvalidInput);
+  for (int i = 2; i < opt::Metrics::kCapacity; ++i) m.Set(fmt::format("m{}", i), i);
+  EXPECT_EQ(m.size(), opt::Metrics::kCapacity);
+  EXPECT_THROW(m.Set("one_too_many", 1.0), InvalidInput);
+  const long before = g_allocations.load();
+  opt::Metrics copy = m;
+  copy.Set("tracking", 3.0);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(copy.At("m15"), 15.0);
 }
 
 TEST(TuningProblem, BoundsOfTable3AndChecks) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <new>
 
+#include "qtune/control/attitude_synthesis.h"
 #include "qtune/io/data.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
@@ -29,6 +30,14 @@ struct Loops {
   CascadeLoop<control::SmcAttitudeLaw> Smc(const model::Reference& ref, const model::WindWindow& wind = {}) const {
     return {plant, control::OuterLoop(smc.outer, limits, plant.mass, plant.gravity),
             control::SmcAttitudeLaw(smc.smc, plant), ref, wind};
+  }
+  // The LQR cascade of the lqr-pso set (a synthesized state-feedback gain; the synthesis is not timed here).
+  CascadeLoop<control::StateFeedbackAttitudeLaw> Lqr(const model::Reference& ref) const {
+    const control::PidLqrConfig c = control::ToPidLqr(io::ResolveParameterSet("lqr-pso"));
+    const control::AttitudeGain gain = control::SynthesizeLqrGain(plant, c.q, c.r);
+    EXPECT_TRUE(gain.ok);
+    return {plant, control::OuterLoop(c.outer, limits, plant.mass, plant.gravity),
+            control::StateFeedbackAttitudeLaw(gain.K), ref, {}};
   }
 };
 
@@ -95,6 +104,11 @@ TEST(ClosedLoop, HotPathAllocatesNothing) {
   before = g_allocations.load();
   Simulate(smc, 5.0, Tight(), 0.0, nullptr);
   EXPECT_EQ(g_allocations.load() - before, 0) << "unsampled SMC run";
+  const auto lqr = l.Lqr(Step());
+  Simulate(lqr, 5.0, Tight(), 1e-3, &tr);
+  before = g_allocations.load();
+  Simulate(lqr, 5.0, Tight(), 1e-3, &tr);
+  EXPECT_EQ(g_allocations.load() - before, 0) << "sampled LQR (state-feedback) run";
 }
 
 TEST(ClosedLoop, StepResponseReachesTheTarget) {

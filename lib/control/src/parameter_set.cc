@@ -55,9 +55,9 @@ std::span<const std::string_view> ParameterNames(ControllerKind kind) {
 
 void ValidateParameterValues(ControllerKind kind, std::span<const double> values, std::string_view origin) {
   const auto names = ParameterNames(kind);
-  Require(values.size() == names.size(), std::string(origin),
-          fmt::format("{} parameters needed for controller '{}', got {}", names.size(), ControllerName(kind),
-                      values.size()));
+  if (values.size() != names.size())
+    throw InvalidInput(fmt::format("{}: {} parameters needed for controller '{}', got {}", origin, names.size(),
+                                   ControllerName(kind), values.size()));
   for (std::size_t i = 0; i < names.size(); ++i) {
     const double v = values[i];
     if (!std::isfinite(v))
@@ -105,24 +105,27 @@ double ParameterSet::Get(std::string_view parameter) const {
 }
 
 PidPidConfig ToPidPid(const ParameterSet& set) {
-  Require(set.controller == ControllerKind::kPid, "parameter set " + set.name,
-          fmt::format("is for controller '{}', not 'pid'", ControllerName(set.controller)));
+  if (set.controller != ControllerKind::kPid)
+    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'pid'", set.name,
+                                   ControllerName(set.controller)));
   ValidateParameterValues(set.controller, set.values, set.name);
   const auto& v = set.values;
   return {{v[0], v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]}};
 }
 
 PidSmcConfig ToPidSmc(const ParameterSet& set) {
-  Require(set.controller == ControllerKind::kSmc, "parameter set " + set.name,
-          fmt::format("is for controller '{}', not 'smc'", ControllerName(set.controller)));
+  if (set.controller != ControllerKind::kSmc)
+    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'smc'", set.name,
+                                   ControllerName(set.controller)));
   ValidateParameterValues(set.controller, set.values, set.name);
   const auto& v = set.values;
   return {{v[0], v[1], v[2], kFixedOuterFilterBandwidth}, {v[3], v[4], v[5]}};
 }
 
 PidLqrConfig ToPidLqr(const ParameterSet& set) {
-  Require(set.controller == ControllerKind::kLqr, "parameter set " + set.name,
-          fmt::format("is for controller '{}', not 'lqr'", ControllerName(set.controller)));
+  if (set.controller != ControllerKind::kLqr)
+    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'lqr'", set.name,
+                                   ControllerName(set.controller)));
   ValidateParameterValues(set.controller, set.values, set.name);
   const auto& v = set.values;
   PidLqrConfig c;
@@ -133,8 +136,9 @@ PidLqrConfig ToPidLqr(const ParameterSet& set) {
 }
 
 PidHinfConfig ToPidHinf(const ParameterSet& set) {
-  Require(set.controller == ControllerKind::kHinf, "parameter set " + set.name,
-          fmt::format("is for controller '{}', not 'hinf'", ControllerName(set.controller)));
+  if (set.controller != ControllerKind::kHinf)
+    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'hinf'", set.name,
+                                   ControllerName(set.controller)));
   ValidateParameterValues(set.controller, set.values, set.name);
   const auto& v = set.values;
   PidHinfConfig c;

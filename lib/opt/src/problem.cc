@@ -26,6 +26,40 @@ void Bounds::Validate(std::string_view what) const {
   }
 }
 
+int Metrics::IndexOf(std::string_view name) const {
+  for (int i = 0; i < size_; ++i) {
+    if (Name(i) == name) return i;
+  }
+  return -1;
+}
+
+void Metrics::Set(std::string_view name, double value) {
+  if (const int i = IndexOf(name); i >= 0) {
+    values_[static_cast<std::size_t>(i)] = value;
+    return;
+  }
+  if (name.empty() || name.size() > kMaxNameLength)
+    throw InvalidInput(fmt::format("metric '{}': a name needs 1 to {} characters", name, kMaxNameLength));
+  if (size_ == kCapacity)
+    throw InvalidInput(fmt::format("metric '{}': an evaluation holds at most {} metrics", name, kCapacity));
+  const auto k = static_cast<std::size_t>(size_++);
+  name.copy(names_[k].data(), name.size());
+  lengths_[k] = static_cast<std::uint8_t>(name.size());
+  values_[k] = value;
+}
+
+std::optional<double> Metrics::Find(std::string_view name) const {
+  const int i = IndexOf(name);
+  if (i < 0) return std::nullopt;
+  return values_[static_cast<std::size_t>(i)];
+}
+
+double Metrics::At(std::string_view name) const {
+  const int i = IndexOf(name);
+  if (i < 0) throw InvalidInput(fmt::format("no metric '{}' in this evaluation", name));
+  return values_[static_cast<std::size_t>(i)];
+}
+
 std::string_view EvalStatusName(EvalStatus s) {
   switch (s) {
     case EvalStatus::kOk: return "ok";

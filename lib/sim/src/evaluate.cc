@@ -111,7 +111,8 @@ void WithAttitudeLoop(const model::QuadrotorParams& plant, const control::Parame
 }
 
 void RequireMetrics(const Scenario& scenario, MetricsKind kind, const char* what) {
-  Require(scenario.metrics == kind, "scenario " + scenario.name, fmt::format("is not a {} scenario", what));
+  if (scenario.metrics != kind)
+    throw InvalidInput(fmt::format("scenario {}: is not a {} scenario", scenario.name, what));
 }
 
 SignalView View(const Trajectory& tr, const std::vector<double>& v) { return {tr.t, v}; }
@@ -272,10 +273,10 @@ SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const control
   RequireFinite(azimuth_step_deg, "azimuth step");
   const double count_real = 360.0 / azimuth_step_deg;
   const long count = std::lround(count_real);
-  Require(azimuth_step_deg > 0.0 && azimuth_step_deg <= 180.0 && std::fabs(count_real - double(count)) < 1e-9,
-          "azimuth step", fmt::format("must divide 360 degrees, got {}", azimuth_step_deg));
+  RequireFormat(azimuth_step_deg > 0.0 && azimuth_step_deg <= 180.0 && std::fabs(count_real - double(count)) < 1e-9,
+                "azimuth step", "must divide 360 degrees, got {}", azimuth_step_deg);
   RequireFinite(disturbance_scale, "disturbance scale");
-  Require(disturbance_scale >= 0.0, "disturbance scale", fmt::format("must be >= 0, got {}", disturbance_scale));
+  RequireFormat(disturbance_scale >= 0.0, "disturbance scale", "must be >= 0, got {}", disturbance_scale);
 
   SweepEvaluation out;
   Trajectory tr;

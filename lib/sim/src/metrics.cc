@@ -181,10 +181,11 @@ struct BandTracker {
 
 void RequireGrid(std::size_t n, double step_deg, const char* what) {
   Require(n > 0, what, "needs at least one azimuth");
-  RequirePositive(step_deg, fmt::format("{}: step_deg", what));
+  if (!(step_deg > 0.0) || !std::isfinite(step_deg))
+    throw InvalidInput(fmt::format("{}: step_deg must be positive and finite, got {}", what, step_deg));
   const double span = static_cast<double>(n) * step_deg;
-  Require(std::abs(span - 360.0) <= 1e-9 * 360.0, what,
-          fmt::format("{} azimuths with a step of {} deg cover {} deg, not 360", n, step_deg, span));
+  RequireFormat(std::abs(span - 360.0) <= 1e-9 * 360.0, what,
+                "{} azimuths with a step of {} deg cover {} deg, not 360", n, step_deg, span);
 }
 
 // Maximal circular runs of equal classes (Sec. 2.8.5); cls_of(k) is the class of azimuth k * step_deg.
@@ -323,8 +324,8 @@ StepResponseMetrics StepResponse(SignalView y, const StepSpec& spec) {
   RequireFinite(spec.y_final, "StepResponse: y_final");
   Require(spec.y_final != spec.y_initial, "StepResponse: y_final", "must differ from y_initial");
   RequirePositive(spec.band_fraction, "StepResponse: band_fraction");
-  Require(spec.t0 < y.t.back(), "StepResponse: t0",
-          fmt::format("the step at {} s is not before the end of the horizon at {} s", spec.t0, y.t.back()));
+  RequireFormat(spec.t0 < y.t.back(), "StepResponse: t0",
+                "the step at {} s is not before the end of the horizon at {} s", spec.t0, y.t.back());
 
   const double dy = spec.y_final - spec.y_initial;
   const double mag = std::abs(dy);
@@ -384,8 +385,8 @@ StepResponseMetrics RegulationResponse(SignalView y, double t0, double band_frac
   CheckSignal(y, "RegulationResponse: y");
   RequireFinite(t0, "RegulationResponse: t0");
   RequirePositive(band_fraction, "RegulationResponse: band_fraction");
-  Require(t0 < y.t.back(), "RegulationResponse: t0",
-          fmt::format("the step at {} s is not before the end of the horizon at {} s", t0, y.t.back()));
+  RequireFormat(t0 < y.t.back(), "RegulationResponse: t0",
+                "the step at {} s is not before the end of the horizon at {} s", t0, y.t.back());
 
   const double front = y.t.front();
   const double back = y.t.back();
@@ -458,18 +459,18 @@ TrackingMetrics Tracking(SignalView gamma, const TrackingSpec& spec) {
   CheckSignal(gamma, "Tracking: gamma");
   RequireFinite(spec.wind_on, "Tracking: wind_on");
   RequireFinite(spec.wind_off, "Tracking: wind_off");
-  Require(spec.wind_on < spec.wind_off, "Tracking: wind_off",
-          fmt::format("{} s is not after wind_on = {} s", spec.wind_off, spec.wind_on));
+  RequireFormat(spec.wind_on < spec.wind_off, "Tracking: wind_off", "{} s is not after wind_on = {} s",
+                spec.wind_off, spec.wind_on);
   RequirePositive(spec.pre_window, "Tracking: pre_window");
   RequireNonNegative(spec.hold, "Tracking: hold");
   RequireFinite(spec.threshold_sigmas, "Tracking: threshold_sigmas");
   const double front = gamma.t.front();
   const double back = gamma.t.back();
   const double pre_on = spec.wind_on - spec.pre_window;
-  Require(pre_on >= front, "Tracking: pre_window",
-          fmt::format("the pre-wind window starts at {} s, before the first sample at {} s", pre_on, front));
-  Require(spec.wind_off <= back, "Tracking: wind_off",
-          fmt::format("{} s is after the last sample at {} s", spec.wind_off, back));
+  RequireFormat(pre_on >= front, "Tracking: pre_window",
+                "the pre-wind window starts at {} s, before the first sample at {} s", pre_on, front);
+  RequireFormat(spec.wind_off <= back, "Tracking: wind_off", "{} s is after the last sample at {} s",
+                spec.wind_off, back);
 
   TrackingMetrics m;
   // Whole horizon. gamma is a norm; |gamma| only guards against a caller passing a signed error.
@@ -549,7 +550,8 @@ SampledRecovery TrackingRecoveryOnGrid(SignalView gamma, const TrackingSpec& spe
   // Grid indices are rounded so that 18.0 / 0.01 lands on 1800 exactly, as a MATLAB tspan 0:0.01:35 does.
   auto index = [&](double t) { return static_cast<long>(std::llround(t / grid)); };
   auto at = [&](long k) { return ValueAt(gamma, std::clamp(double(k) * grid, front, back)); };
-  const long pre_begin = index(spec.wind_on - spec.pre_window), pre_end = index(spec.wind_on);  // [begin, end)
+  const long pre_begin = index(spec.wind_on - spec.pre_window),
+             pre_end = index(spec.wind_on);  // [begin, end)
   double mean = 0.0, m2 = 0.0;
   long n = 0;
   for (long k = pre_begin; k < pre_end; ++k) {  // Welford: one pass, no storage
@@ -727,9 +729,8 @@ D3Summary Summarize(std::span<const AzimuthMetrics> azimuths, double step_deg, c
   for (std::size_t k = 0; k < n; ++k) {
     const AzimuthMetrics& a = azimuths[k];
     const double expected = static_cast<double>(k) * step_deg;
-    Require(
-        std::abs(a.azimuth_deg - expected) <= 1e-6, "Summarize",
-        fmt::format("azimuth {} is at {} deg, expected {} deg (k * step_deg)", k, a.azimuth_deg, expected));
+    RequireFormat(std::abs(a.azimuth_deg - expected) <= 1e-6, "Summarize",
+                  "azimuth {} is at {} deg, expected {} deg (k * step_deg)", k, a.azimuth_deg, expected);
     if (a.cls == D3Class::kStable) ++stable;
     // R_c of Sec. 2.8.5 is independent of the class.
     if (a.recovery_time && *a.recovery_time <= th.recovery_window) ++recovered;

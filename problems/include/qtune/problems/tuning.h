@@ -8,6 +8,10 @@
 // A candidate whose simulation fails (non-finite state, step-size underflow, RHS-call cap) or whose synthesis
 // fails costs FailurePenalty() (finite) with the matching status: never an exception, never infinity.
 // Thread safety: a TuningProblem is immutable; Evaluate may run concurrently.
+// Allocation: after one evaluation per thread (per-thread trajectory, metric and parameter buffers reach their
+// capacity), Evaluate allocates nothing for PID and SMC candidates; LQR and H-infinity candidates allocate only in
+// the gain synthesis (Eigen dynamic matrices, LAPACKE workspaces: about 110 and 2,100 allocations, under 1 % of
+// the evaluation's time), never in the simulation (tests/problems/tuning_test.cc).
 #pragma once
 
 #include <memory>

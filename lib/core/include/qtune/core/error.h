@@ -2,9 +2,12 @@
 // are never exceptions: they are status values in the result types of each module.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 
 namespace qtune {
 
@@ -18,6 +21,12 @@ class InvalidInput : public std::invalid_argument {
 // Throws InvalidInput("<what>: <detail>") unless `condition` holds. Allocates nothing when it holds (callers
 // on hot paths pass literals), so checks can stay in per-simulation code.
 void Require(bool condition, std::string_view what, std::string_view detail);
+
+// Require with a formatted detail, formatted only when the check fails: a passing check allocates nothing.
+template <class... Args>
+void RequireFormat(bool condition, std::string_view what, fmt::format_string<Args...> detail, Args&&... args) {
+  if (!condition) Require(false, what, fmt::format(detail, std::forward<Args>(args)...));
+}
 
 // Throws InvalidInput unless `value` is finite (and, with the other helpers, in range). `what` names the input.
 void RequireFinite(double value, std::string_view what);

@@ -6,9 +6,11 @@
 // candidates), so the Evaluator schedules batches dynamically; everything else here is negligible next to them.
 #pragma once
 
+#include <array>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,10 +40,59 @@ enum class EvalStatus {
 };
 std::string_view EvalStatusName(EvalStatus s);
 
+// Named numbers of one evaluation: the parts of the cost and diagnostics (SPEC.md section 4 names). Stored inline,
+// so an evaluation allocates nothing for them (the objective is a hot path, DESIGN.md): at most kCapacity
+// entries, names of at most kMaxNameLength characters, copied in (any string may be passed). Exceeding either is
+// misuse and throws qtune::InvalidInput naming the metric. Iteration is in insertion order:
+//   for (const auto& [name, value] : evaluation.metrics) ...
+class Metrics {
+ public:
+  static constexpr int kCapacity = 16;
+  static constexpr std::size_t kMaxNameLength = 31;
+  struct Item {
+    std::string_view name;
+    double value;
+  };
+  class Iterator {
+   public:
+    Iterator(const Metrics* m, int i) : m_(m), i_(i) {}
+    Item operator*() const { return {m_->Name(i_), m_->values_[static_cast<std::size_t>(i_)]}; }
+    Iterator& operator++() {
+      ++i_;
+      return *this;
+    }
+    bool operator==(const Iterator& o) const { return i_ == o.i_; }
+
+   private:
+    const Metrics* m_;
+    int i_;
+  };
+
+  void Set(std::string_view name, double value);  // inserts, or overwrites an entry of the same name
+  std::optional<double> Find(std::string_view name) const;
+  bool Contains(std::string_view name) const { return Find(name).has_value(); }
+  double At(std::string_view name) const;  // throws qtune::InvalidInput if there is no such metric
+  int size() const { return size_; }
+  bool empty() const { return size_ == 0; }
+  Iterator begin() const { return {this, 0}; }
+  Iterator end() const { return {this, size_}; }
+
+ private:
+  std::string_view Name(int i) const {
+    const auto k = static_cast<std::size_t>(i);
+    return {names_[k].data(), lengths_[k]};
+  }
+  int IndexOf(std::string_view name) const;  // -1 if absent
+  std::array<std::array<char, kMaxNameLength>, kCapacity> names_{};
+  std::array<std::uint8_t, kCapacity> lengths_{};
+  std::array<double, kCapacity> values_{};
+  int size_ = 0;
+};
+
 struct Evaluation {
   double cost = std::numeric_limits<double>::quiet_NaN();  // finite for every status
   EvalStatus status = EvalStatus::kOk;
-  std::map<std::string, double> metrics;  // named parts of the cost and diagnostics (SPEC.md section 4 names)
+  Metrics metrics;
 };
 
 class Problem {
