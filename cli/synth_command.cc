@@ -202,6 +202,8 @@ json SynthHinf(const json& in, const std::string& file) {
   // gamma_opt lies in (gamma_lower, gamma_opt]: the final bisection bracket.
   doc["gamma_opt"] = opt.status == control::HinfStatus::kOk ? Number(opt.gamma_opt) : json(nullptr);
   doc["gamma_lower"] = opt.status == control::HinfStatus::kOk ? Number(opt.lower) : json(nullptr);
+  // Inconclusive gamma tests (numerical failures, counted as infeasible): gamma_opt may then be an overestimate.
+  doc["gamma_tests_inconclusive"] = opt.inconclusive;
   if (gamma == 0.0) {
     if (opt.status != control::HinfStatus::kOk) {
       doc["status"] = std::string(control::HinfStatusName(opt.status));

@@ -637,6 +637,7 @@ TEST_F(Cli, SynthHinfPublishedExamplesInData) {
     EXPECT_NEAR(j["gamma_opt"].get<double>(), gamma_opt, 2e-10 * gamma_opt) << example;
     EXPECT_LE(j["gamma_lower"].get<double>(), gamma_opt * (1.0 + 1e-12)) << example;
     EXPECT_LT(j["closed_loop_norm"].get<double>(), j["gamma"].get<double>()) << example;
+    EXPECT_EQ(j["gamma_tests_inconclusive"], 0) << example;
   }
   // The SB10FD example at its own gamma = 15.
   const Result r = Run({"synth", "hinf", "--input",

@@ -473,6 +473,41 @@ TEST(HinfStateFeedbackTest, DecoupledSlowModeLeavesGammaOptUnchanged) {
   EXPECT_LT(r.closed_loop_norm, 1.01 * g0.gamma_opt);
 }
 
+TEST(HinfStateFeedbackTest, InconclusiveTestsAreCounted) {
+  // Weights 1e7 apart (one performance output x 1e4, one disturbance x 1e-3): some gamma tests end in an
+  // ill-conditioned Riccati solution and count as infeasible. Here 4 of 44 do, away from the boundary, and
+  // gamma_opt is consistent with the controllers synthesized above it. On a plant found in review, scaled the
+  // same way, they made the reported gamma_opt 30 % higher than a norm that a synthesized controller achieves.
+  // The count is what tells a user. The shipped quadrotor sets have none.
+  std::mt19937_64 rng(16);
+  auto rnd = [&](Eigen::Index r, Eigen::Index c) {
+    MatrixXd m(r, c);
+    for (Eigen::Index i = 0; i < r; ++i)
+      for (Eigen::Index j = 0; j < c; ++j) m(i, j) = Uniform(rng, -1.0, 1.0);
+    return m;
+  };
+  GeneralizedPlant p;
+  p.A = rnd(4, 4);
+  p.B1 = rnd(4, 2);
+  p.B2 = rnd(4, 1);
+  p.C1 = rnd(2, 4);
+  p.D11 = MatrixXd::Zero(2, 2);
+  p.D12 = MatrixXd::Zero(2, 1);
+  p.D12(1, 0) = 1.0;
+  p.C1.row(0) *= 1e4;
+  p.B1.col(0) *= 1e-3;
+  const GammaOptResult g = HinfGammaOptStateFeedback(p, 1e-10);
+  ASSERT_EQ(g.status, HinfStatus::kOk);
+  EXPECT_GT(g.inconclusive, 0);
+  const HinfStateFeedbackResult at = HinfStateFeedback(p, 1.01 * g.gamma_opt);
+  ASSERT_EQ(at.status, HinfStatus::kOk);
+  EXPECT_LT(at.closed_loop_norm, 1.01 * g.gamma_opt);
+  EXPECT_EQ(HinfStateFeedback(p, 0.99 * g.gamma_opt).status, HinfStatus::kGammaTooSmall);
+  for (const bool pso : {true, false}) {
+    EXPECT_EQ(HinfGammaOptStateFeedback(pso ? QuadrotorPso() : QuadrotorBaseline(), 1e-6).inconclusive, 0);
+  }
+}
+
 TEST(HinfStateFeedbackTest, QuadrotorWeightsOfTableA3) {
   for (const bool pso : {true, false}) {
     const GeneralizedPlant p = pso ? QuadrotorPso() : QuadrotorBaseline();

@@ -387,24 +387,34 @@ CareResult SolveForExistence(const FormedRiccati& eq, int* solves) {
 template <class Test>
 GammaOptResult BracketAndBisect(Test&& test, double g0, double rel_tol) {
   GammaOptResult out;
+  int inconclusive = 0;
+  auto run = [&](double gamma) {
+    const HinfStatus st = test(gamma);
+    if (st == HinfStatus::kNumericalFailure) ++inconclusive;
+    return st;
+  };
+  auto done = [&]() {
+    out.inconclusive = inconclusive;
+    return out;
+  };
   auto fatal = [](HinfStatus s) {
     return s == HinfStatus::kNotStabilizable || s == HinfStatus::kRankCondition;
   };
   constexpr int kMaxExpansions = 64;  // a factor 2^64 ~ 1.8e19 either way
   double lower = 0.0, upper = 0.0;
-  HinfStatus s = test(g0);
+  HinfStatus s = run(g0);
   if (fatal(s)) {
     out.status = s;
-    return out;
+    return done();
   }
   if (s == HinfStatus::kOk) {
     upper = g0;
     for (int k = 0; k < kMaxExpansions; ++k) {
       const double g = 0.5 * upper;
-      s = test(g);
+      s = run(g);
       if (fatal(s)) {
         out.status = s;
-        return out;
+        return done();
       }
       if (s != HinfStatus::kOk) {
         lower = g;
@@ -417,10 +427,10 @@ GammaOptResult BracketAndBisect(Test&& test, double g0, double rel_tol) {
     HinfStatus last = s;
     for (int k = 0; k < kMaxExpansions && upper == 0.0; ++k) {
       const double g = 2.0 * lower;
-      s = test(g);
+      s = run(g);
       if (fatal(s)) {
         out.status = s;
-        return out;
+        return done();
       }
       if (s == HinfStatus::kOk) {
         upper = g;
@@ -432,7 +442,7 @@ GammaOptResult BracketAndBisect(Test&& test, double g0, double rel_tol) {
     if (upper == 0.0) {
       out.status = last;
       out.lower = lower;
-      return out;
+      return done();
     }
   }
   // Geometric midpoints keep the relative resolution uniform; the feasible end is reported because the
@@ -440,17 +450,17 @@ GammaOptResult BracketAndBisect(Test&& test, double g0, double rel_tol) {
   while (lower > 0.0 && upper - lower > rel_tol * upper) {
     const double mid = std::sqrt(lower * upper);
     if (!(mid > lower && mid < upper)) break;
-    s = test(mid);
+    s = run(mid);
     if (fatal(s)) {
       out.status = s;
-      return out;
+      return done();
     }
     (s == HinfStatus::kOk ? upper : lower) = mid;
   }
   out.status = HinfStatus::kOk;
   out.gamma_opt = upper;
   out.lower = lower;
-  return out;
+  return done();
 }
 
 // State feedback [ZDG96, Ch. 16; hinf.h]: with R = D12'D12 the test Riccati equation is the general form with

@@ -82,6 +82,10 @@ struct GammaOptResult {
   double gamma_opt = 0.0;              // the smallest feasible gamma found (feasible end of the final bracket)
   double lower = 0.0;                  // infeasible end of the final bracket (or 0)
   int iterations = 0;                  // Riccati solves
+  // Gamma tests that ended in kNumericalFailure (an ill-conditioned Riccati solution, as with weights 1e7 apart)
+  // and were counted as infeasible. gamma_opt is still a gamma the test found feasible, but then possibly not
+  // the smallest one: a nonzero count says gamma_opt may be an overestimate.
+  int inconclusive = 0;
 };
 // Bisection for gamma_opt of the state-feedback problem: the bracket [lower, upper] is found by doubling from an
 // initial guess, then bisected (geometrically) until (upper - lower) <= rel_tol * upper.
