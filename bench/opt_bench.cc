@@ -40,7 +40,9 @@ void RunObjective(benchmark::State& state, const char* family, const char* set_n
   opt::Evaluation e;
   for (auto _ : state) {
     e = problem->Evaluate(x);
-    benchmark::DoNotOptimize(e.cost);
+    // The address, not e.cost: GCC 12 with benchmark 1.7's read-write "+m,r" constraint on a double member
+    // garbled the value read back afterwards (J showed 7e-310; google/benchmark issue #903).
+    benchmark::DoNotOptimize(&e);
   }
   if (e.status != opt::EvalStatus::kOk) {
     state.SkipWithError(("evaluation status " + std::string(opt::EvalStatusName(e.status))).c_str());
@@ -76,7 +78,7 @@ void RunOverhead(benchmark::State& state, const char* solver_name) {
   opt::SolveResult r;
   for (auto _ : state) {
     r = solver->Solve(sphere, options);
-    benchmark::DoNotOptimize(r.best.cost);
+    benchmark::DoNotOptimize(&r);  // the address: see RunObjective
   }
   state.counters["generations"] = double(r.iterations);
   state.counters["evaluations"] = double(r.evaluations);
