@@ -22,12 +22,12 @@
 // channel that needs no control, as when gamma_opt is set by D11 alone) is not mistaken for an indefinite one.
 // Checked against published gamma_opt (Benner, Byers, Mehrmann & Xu 2007, Sec. 6: agreement to 1e-10 relative,
 // the bisection tolerance used).
-// Near gamma_opt the central controller is ill-conditioned: X and K grow like 1/(gamma - gamma_opt), and the
-// closed-loop norm, evaluated in floating point, carries an error of order eps ||K||^2. Within about 1e-5 to
-// 1e-3 relative above gamma_opt (plant-dependent) that error can exceed the margin gamma - ||T_zw||. The check
-// then sees a norm >= gamma and reports kNumericalFailure, although the Riccati solution certifies the
-// controller (measured on a random 4-state plant: K ~ 2e5, X ~ 3e7, excess 7e-6 relative, bounded-real residual
-// 4e-13). SPEC.md uses gamma = 1.01 gamma_opt.
+// Near gamma_opt the central controller is ill-conditioned: X and K grow like 1/(gamma - gamma_opt). Within about
+// 1e-5 to 1e-3 relative above gamma_opt (plant-dependent) the closed loop of the computed K can have a norm
+// >= gamma, and the status is then kNumericalFailure. Measured on a random 4-state plant at 1e-3 above: K ~ 2e5,
+// X ~ 3e7, a norm 7e-6 relative above gamma, by HinfNorm, by a dense frequency sweep and after balancing the
+// realization. Whether the excess lies in K (formed from a large X) or in evaluating the norm is not resolved.
+// SPEC.md uses gamma = 1.01 gamma_opt.
 //
 // H-infinity norm of a stable system G(s) = C (sI - A)^-1 B + D: the Boyd-Balakrishnan / Bruinsma-Steinbuch
 // two-step algorithm (level sets of the Hamiltonian of the gamma-test), to a relative tolerance.
