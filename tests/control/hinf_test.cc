@@ -831,6 +831,49 @@ TEST(HinfOutputFeedbackTest, FeasibilityIsMonotoneInGamma) {
   }
 }
 
+TEST(HinfOutputFeedbackTest, BadlyScaledPlantIsConsistent) {
+  // One performance output and one disturbance weighted x 1e4 (found in review). Eigenvalues of the Y
+  // Hamiltonian that belong on the imaginary axis came out 1e-9 |lambda| off it, so gammas 4 % below gamma_opt
+  // passed the existence test and their controllers missed gamma by 4 %. The axis test now also allows each
+  // eigenvalue its rounding error (riccati.cc, dtrsna). Every controller synthesized above gamma_opt meets gamma,
+  // and one just below it does not exist.
+  GeneralizedPlant p;
+  p.A.resize(4, 4);
+  p.A << 0.11753197924635805, 0.11959127308779727, 0.40944992437746475, 0.13624140115878269,
+      -0.60847249047767638, -0.27739462068311671, -0.66772875937185516, 0.82614748124983461,
+      0.18048254312263157, 0.4744881639087013, -0.77483994031695957, -0.4778545489936904, -0.30726218157654905,
+      -0.15468556610677808, 0.18259243540078685, -0.95912685467830916;
+  p.B1.resize(4, 2);
+  p.B1 << -0.43087012297220284, -0.23871058607955808, 0.58499025305921437, -0.57108501729993066,
+      0.95674204216077774, -0.93653050723465747, -0.01288122060274266, -0.84480462261290157;
+  p.B2.resize(4, 1);
+  p.B2 << 0.62879982022605319, -0.48980194286568135, -0.30273100900552663, -0.27151045338904523;
+  p.C1.resize(2, 4);
+  p.C1 << 0.30455348993017739, -0.93958308084745168, -0.5007205796745049, 0.27946727546899131,
+      0.088760807148825949, 0.26571882187220996, -0.091892311434605745, 0.77809458317405;
+  p.C2.resize(1, 4);
+  p.C2 << 0.48753207285528699, -0.81505523338590646, 0.79679301439596362, -0.13424054956693587;
+  p.D11 = MatrixXd::Zero(2, 2);
+  p.D12 = MatrixXd::Zero(2, 1);
+  p.D12(1, 0) = 1.0;
+  p.D21 = p.D12.transpose();
+  p.D22 = MatrixXd::Zero(1, 1);
+  p.C1.row(0) *= 1e4;
+  p.B1.col(0) *= 1e4;
+  const GammaOptResult g = HinfGammaOptOutputFeedback(p, 1e-10);
+  ASSERT_EQ(g.status, HinfStatus::kOk);
+  EXPECT_EQ(g.inconclusive, 0);
+  // Measured: 207526.3; before the change 199408.7.
+  for (const double f : {1.0001, 1.001, 1.01, 1.03, 1.1, 1.5}) {
+    const double gamma = f * g.gamma_opt;
+    const HinfOutputFeedbackResult r = HinfOutputFeedback(p, gamma);
+    ASSERT_EQ(r.status, HinfStatus::kOk) << "gamma = " << f << " gamma_opt";
+    EXPECT_LT(r.closed_loop_norm, gamma);
+    EXPECT_GE(r.closed_loop_norm, g.gamma_opt * (1.0 - 1e-9));
+  }
+  EXPECT_EQ(HinfOutputFeedback(p, 0.999 * g.gamma_opt).status, HinfStatus::kGammaTooSmall);
+}
+
 TEST(HinfOutputFeedbackTest, RandomPlantsClosedLoop) {
   for (const double d11 : {0.0, 0.3}) {
     for (std::uint64_t seed = 11; seed <= 14; ++seed) {

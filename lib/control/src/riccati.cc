@@ -9,6 +9,10 @@
 //            1968.
 //   [BS72]   R. H. Bartels & G. W. Stewart, "Solution of the matrix equation AX + XB = C", CACM 15(9), 1972.
 //   [ZDG96]  K. Zhou, J. C. Doyle & K. Glover, Robust and Optimal Control, Prentice Hall, 1996, Ch. 13.
+//   [BBMX07] P. Benner, R. Byers, V. Mehrmann & H. Xu, "A robust numerical method for the gamma-iteration in
+//            H-infinity control", Linear Algebra Appl. 425, 2007 (examples in tests/control/hinf_test.cc).
+//   [LUG]    E. Anderson et al., LAPACK Users' Guide, 3rd ed., SIAM, 1999, Sec. 4.8 (eigenvalue error bounds
+//            eps ||A|| / s_i from dtrsna).
 #include "qtune/control/riccati.h"
 
 #include <fmt/format.h>
@@ -95,6 +99,28 @@ RealSchur ComputeRealSchur(MatrixXd m, bool stable_first) {
       LAPACKE_dgees(LAPACK_COL_MAJOR, 'V', stable_first ? 'S' : 'N', stable_first ? SelectStable : nullptr,
                     Lap(n), m.data(), Ld(n), &s.sdim, s.wr.data(), s.wi.data(), s.U.data(), Ld(n));
   s.T = std::move(m);
+  return s;
+}
+
+// Reciprocal condition numbers s_i of the eigenvalues of a real Schur form T (LAPACK dtrevc for the left and
+// right eigenvectors, then dtrsna): a perturbation E of the matrix moves eigenvalue i by about ||E|| / s_i. Ones
+// (no information) if LAPACK fails.
+VectorXd EigenvalueConditions(const MatrixXd& t) {
+  const Index n = t.rows();
+  VectorXd s = VectorXd::Ones(n);
+  MatrixXd tt = t, vl(n, n), vr(n, n);
+  lapack_int m = 0;
+  if (LAPACKE_dtrevc(LAPACK_COL_MAJOR, 'B', 'A', nullptr, Lap(n), tt.data(), Ld(n), vl.data(), Ld(n), vr.data(),
+                     Ld(n), Lap(n), &m) != 0 ||
+      m != Lap(n)) {
+    return VectorXd::Ones(n);
+  }
+  VectorXd sep(n);
+  if (LAPACKE_dtrsna(LAPACK_COL_MAJOR, 'E', 'A', nullptr, Lap(n), t.data(), Ld(n), vl.data(), Ld(n), vr.data(),
+                     Ld(n), s.data(), sep.data(), Lap(n), &m) != 0 ||
+      !s.allFinite()) {
+    return VectorXd::Ones(n);
+  }
   return s;
 }
 
@@ -206,9 +232,24 @@ CareResult SolveGeneralImpl(const MatrixXd& A, const MatrixXd& G, const MatrixXd
     return res;
   }
   // The eigenvalues of H are symmetric about the imaginary axis; one on it means the stable subspace has
-  // dimension < n and no stabilizing solution exists [ZDG96, Ch. 13].
+  // dimension < n and no stabilizing solution exists [ZDG96, Ch. 13]. An eigenvalue counts as on the axis when
+  // |Re lambda| is within opt.imaginary_axis_tol of |lambda|, or within its own rounding error: QR is backward
+  // stable (||E|| ~ n eps ||H||), so lambda_i moves by up to ~ n eps ||H|| / s_i, s_i its reciprocal condition
+  // number (dtrsna). The second test matters for badly scaled plants (weights 1e4 apart): eigenvalues that belong
+  // on the axis then come out 1e-9 |lambda| or more off it, and the subspace they split is noise (an
+  // output-feedback gamma_opt came out 4 % low, with controllers 4 % above gamma).
+  // Cost: dtrevc + dtrsna, ~5 us of the ~39 us of a 6x6 CARE (bench/README.md).
+  const double backward = static_cast<double>(n2) * kEps * s.T.norm();
+  const VectorXd conditions = EigenvalueConditions(s.T);
   for (Index i = 0; i < n2; ++i) {
-    if (std::abs(s.wr[i]) <= opt.imaginary_axis_tol * std::max(1.0, std::hypot(s.wr[i], s.wi[i]))) {
+    const double magnitude = std::hypot(s.wr[i], s.wi[i]);
+    // The first-order bound means something only while it is small against |lambda|; a larger one (a graded H,
+    // as near the D11 bound of example 6.2 of [BBMX07], where the exact eigenvalue -1 has s = 1e-9) says
+    // nothing, and the relative tolerance stands.
+    const double error = backward / std::max(conditions[i], kEps);
+    const double on_axis = std::max(opt.imaginary_axis_tol * std::max(1.0, magnitude),
+                                    error < 0.1 * magnitude ? error : 0.0);
+    if (std::abs(s.wr[i]) <= on_axis) {
       res.status = CareStatus::kImaginaryAxisEigenvalues;
       return res;
     }

@@ -12,8 +12,10 @@
 // Cost: O(n^3) with a constant of ~25 (dgees on 2n x 2n), ~34 us for n = 6 here (bench/README.md); allocation: Eigen dynamic
 // matrices (this is not a per-RHS hot path; it runs once per candidate).
 // Failure modes are statuses, never exceptions (an objective may call these on any candidate):
-//   kImaginaryAxisEigenvalues: H has eigenvalues within tolerance of the imaginary axis (no stabilizing solution;
-//     for H-infinity: gamma too small);
+//   kImaginaryAxisEigenvalues: H has eigenvalues within tolerance of the imaginary axis, the larger of
+//     CareOptions::imaginary_axis_tol relative to |lambda| and the eigenvalue's own rounding error 2n eps ||H|| / s
+//     (s its reciprocal condition number, LAPACK dtrsna): no stabilizing solution can be told apart (for
+//     H-infinity: gamma too small);
 //   kNotStabilizable: the stable subspace is not complementary to [0; I] (U11 singular): (A, B) not stabilizable
 //     or (Q, A) with unobservable modes on the axis;
 //   kNotPositiveSemidefinite: X exists but is not >= 0 when requested (CareOptions::require_psd);
@@ -35,7 +37,8 @@ std::string_view CareStatusName(CareStatus s);  // "ok", "imaginary_axis_eigenva
 struct CareOptions {
   bool balance = true;              // balance H before the Schur decomposition (dgebal, permute + scale)
   int max_newton_steps = 2;         // Newton-Kleinman refinement steps (0: none); stops when the residual stops falling
-  double imaginary_axis_tol = 1e-9; // |Re lambda| <= tol * max(1, |lambda|) counts as on the axis
+  double imaginary_axis_tol = 1e-9; // |Re lambda| <= tol * max(1, |lambda|) counts as on the axis (as does
+                                    // |Re lambda| within the eigenvalue's rounding error, always)
   double min_rcond = 1e-12;         // reciprocal condition of U11 below this: kIllConditioned
   double max_residual = 1e-6;       // relative residual above this after refinement: kIllConditioned
   bool require_psd = true;          // X must be positive semidefinite (tolerance 1e-10 ||X||)
