@@ -1,8 +1,10 @@
 // Pieces shared by the subcommands.
 #pragma once
 
+#include <charconv>
 #include <optional>
 #include <string>
+#include <system_error>
 
 #include <CLI/CLI.hpp>
 
@@ -17,6 +19,32 @@
 namespace qtune::cli {
 
 enum class Format { kTable, kJson };
+
+// A CLI11 check that an integer option is a whole decimal number in [lo, hi]. It runs on the text, before
+// CLI11's conversion, which saturates on overflow (99999999999999999999 became 2^63 - 1, silently).
+inline CLI::Validator IntegerIn(long long lo, long long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        long long v = 0;
+        const char* end = text.data() + text.size();
+        const auto [ptr, ec] = std::from_chars(text.data(), end, v);
+        if (ec == std::errc::result_out_of_range || (ec == std::errc() && ptr == end && (v < lo || v > hi)))
+          return fmt::format("must be an integer in [{}, {}], got {}", lo, hi, text);
+        if (ec != std::errc() || ptr != end) return fmt::format("must be an integer, got '{}'", text);
+        return std::string();
+      },
+      fmt::format("INT in [{}, {}]", lo, hi));
+}
+// A CLI11 check that a path option is not empty (--out "" would otherwise silently write nothing).
+inline CLI::Validator NonEmpty() {
+  return CLI::Validator([](std::string& text) { return text.empty() ? std::string("must not be empty") : std::string(); },
+                        "PATH");
+}
+// Limits of the integer options: a budget or a seed past them is a typo, not a study.
+inline constexpr long long kMaxBudget = 1'000'000'000;
+inline constexpr long long kMaxSeed = 9'223'372'036'854'775'807;  // the largest long
+inline constexpr long long kMaxThreads = 1024;
+inline constexpr long long kMaxPopulation = 1'000'000;
 
 inline Format ParseFormat(const std::string& s) {
   if (s == "table") return Format::kTable;

@@ -43,7 +43,13 @@ std::vector<std::string> SplitList(const std::string& s) {
     if (item.empty()) throw InvalidInput(fmt::format("--optimizers '{}': empty name in the list", s));
     out.push_back(item);
   }
+  if (!s.empty() && s.back() == ',') throw InvalidInput(fmt::format("--optimizers '{}': empty name in the list", s));
   if (out.empty()) throw InvalidInput("--optimizers: needs at least one optimizer");
+  for (std::size_t i = 0; i < out.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (out[i] == out[j]) throw InvalidInput(fmt::format("--optimizers '{}': '{}' appears twice", s, out[i]));
+    }
+  }
   return out;
 }
 
@@ -132,10 +138,15 @@ Run SetupCompare(CLI::App& app) {
   sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3");
   sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]");
   sub->add_option("--optimizers", o->optimizers, "Comma-separated, e.g. rcga,pso,nlopt:crs2,pso+bobyqa")->required();
-  sub->add_option("--budget", o->budget, "Evaluations per optimizer (default: Sec. 2.5.3)");
-  sub->add_option("--seed", o->seed, "Random seed (the same for every optimizer)")->capture_default_str();
-  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")->capture_default_str();
-  sub->add_option("--out", o->out, "Directory for convergence.csv and the traces");
+  sub->add_option("--budget", o->budget, "Evaluations per optimizer (default: Sec. 2.5.3)")
+      ->check(IntegerIn(1, kMaxBudget));
+  sub->add_option("--seed", o->seed, "Random seed (the same for every optimizer)")
+      ->capture_default_str()
+      ->check(IntegerIn(0, kMaxSeed));
+  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, kMaxThreads));
+  sub->add_option("--out", o->out, "Directory for convergence.csv and the traces")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   return [o] { return RunCompare(*o); };

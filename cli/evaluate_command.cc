@@ -70,8 +70,8 @@ Run SetupEvaluate(CLI::App& app) {
   sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->required();
   sub->add_option("--scenario", o->scenario, "s1, d1, d2, or a scenario file")->required();
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
-  sub->add_option("--trajectory", o->trajectory, "Write the sampled trajectory to this CSV file");
-  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)");
+  sub->add_option("--trajectory", o->trajectory, "Write the sampled trajectory to this CSV file")->check(NonEmpty());
+  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)")->check(NonEmpty());
   o->solver.Register(sub);
   return [o] { return RunEvaluate(*o); };
 }

@@ -9,8 +9,26 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <nlohmann/json.hpp>
+
 #include "commands.h"
 #include "qtune/core/error.h"
+
+namespace {
+
+// Errors are one line: a name with a newline in it (--controller $'smc\nx') is shown escaped.
+std::string OneLine(std::string s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else out += c;
+  }
+  return out;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"qtune: quadrotor controller tuning as black-box optimization (see README.md)", "qtune"};
@@ -38,12 +56,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::string what = e.what();
-    for (char& c : what) if (c == '\n') c = ' ';
+    std::string what = OneLine(e.what());
     // CLI11 reports a mistyped subcommand only as "A subcommand is required"; name it.
     const auto extra = app.remaining();
     if (app.get_subcommands().empty() && !extra.empty() && !extra.front().starts_with('-'))
-      what = fmt::format("unknown subcommand '{}' (expected evaluate, sweep, synth, objective, optimize, compare, reproduce or list)", extra.front());
+      what = fmt::format("unknown subcommand '{}' (expected evaluate, sweep, synth, objective, optimize, compare, reproduce or list)", OneLine(extra.front()));
     fmt::print(stderr, "qtune: error: {} (run 'qtune --help')\n", what);
     return 2;
   }
@@ -60,13 +77,17 @@ int main(int argc, char** argv) {
     }
     return 2;
   } catch (const std::system_error& e) {  // fmt's report of a failed write to stdout
-    fmt::print(stderr, "qtune: error: writing the results failed ({})\n", e.what());
+    fmt::print(stderr, "qtune: error: writing the results failed ({})\n", OneLine(e.what()));
     return 1;
   } catch (const qtune::InvalidInput& e) {
-    fmt::print(stderr, "qtune: error: {}\n", e.what());
+    fmt::print(stderr, "qtune: error: {}\n", OneLine(e.what()));
+    return 1;
+  } catch (const nlohmann::json::exception& e) {
+    // A JSON value of the wrong type that a reader did not check: still bad input, not a crash.
+    fmt::print(stderr, "qtune: error: a JSON input has a value of the wrong type ({})\n", OneLine(e.what()));
     return 1;
   } catch (const std::exception& e) {
-    fmt::print(stderr, "qtune: internal error: {}\n", e.what());
+    fmt::print(stderr, "qtune: internal error: {}\n", OneLine(e.what()));
     return 1;
   }
 }

@@ -62,7 +62,7 @@ Run SetupObjective(CLI::App& app) {
   sub->add_option("--controller", o->controller, "Inner controller: pid, lqr, hinf or smc")->required();
   sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->required();
   sub->add_option("--scenario", o->scenario, "The objective's scenario (default: data/objective/j.json's, s1-tuning)");
-  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2)");
+  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2)")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   return [o] { return RunObjective(*o); };
 }

@@ -124,13 +124,18 @@ Run SetupOptimize(CLI::App& app) {
   sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3");
   sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]");
   sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->required();
-  sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)");
-  sub->add_option("--seed", o->seed, "Random seed")->capture_default_str();
-  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")->capture_default_str();
-  sub->add_option("--population", o->population, "Population / swarm size")->capture_default_str();
+  sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)")
+      ->check(IntegerIn(1, kMaxBudget));
+  sub->add_option("--seed", o->seed, "Random seed")->capture_default_str()->check(IntegerIn(0, kMaxSeed));
+  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, kMaxThreads));
+  sub->add_option("--population", o->population, "Population / swarm size")
+      ->capture_default_str()
+      ->check(IntegerIn(2, kMaxPopulation));
   sub->add_option("--time-limit", o->time_limit, "Stop after this many seconds (0: none; results then depend on the machine)")
       ->capture_default_str();
-  sub->add_option("--out", o->out, "Directory for trace.csv, summary.json and best-params.json");
+  sub->add_option("--out", o->out, "Directory for trace.csv, summary.json and best-params.json")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   return [o] { return RunOptimize(*o); };

@@ -1,7 +1,12 @@
 #include "published.h"
 
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
+#include <fmt/format.h>
+
+#include "qtune/core/error.h"
 #include "qtune/io/data.h"
 
 namespace qtune::cli {
@@ -9,11 +14,6 @@ namespace {
 
 using nlohmann::json;
 
-json ReadPublished(const char* file) {
-  std::ifstream in(io::DataDir() / "published" / file);
-  if (!in) return json();
-  return json::parse(in, nullptr, /*allow_exceptions=*/false);
-}
 
 // The row of `table` for controller/set, or null.
 json FindRow(const json& table, std::string_view controller, std::string_view set) {
@@ -30,6 +30,34 @@ json WithoutKeys(json row, std::initializer_list<const char*> keys) {
 }
 
 }  // namespace
+
+json ReadPublishedTable(const char* file) {
+  const std::filesystem::path p = io::DataDir() / "published" / file;
+  const std::string path = p.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(p, ec)) throw InvalidInput(fmt::format("{}: not found (or not a file)", path));
+  std::ifstream in(p);
+  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", path));
+  json table;
+  try {
+    table = json::parse(in);
+  } catch (const json::exception& e) {
+    std::string what = e.what();
+    for (char& c : what) if (c == '\n') c = ' ';
+    throw InvalidInput(fmt::format("{}: malformed JSON ({})", path, what));
+  }
+  if (!table.is_object() || !table.contains("rows") || !table["rows"].is_array())
+    throw InvalidInput(fmt::format("{}: expected an object with a 'rows' array", path));
+  for (const auto& row : table["rows"]) {
+    // Table 6 has one row per controller (its sets are columns); the others one per controller and set.
+    const bool per_set = std::string_view(file) != "table6_objective.json";
+    if (!row.is_object() || !row.contains("controller") || !row["controller"].is_string() ||
+        (per_set && (!row.contains("set") || !row["set"].is_string())))
+      throw InvalidInput(fmt::format("{}: every row needs string 'controller'{} keys", path,
+                                     per_set ? " and 'set'" : ""));
+  }
+  return table;
+}
 
 std::optional<json> PublishedResults(std::string_view scenario, const control::ParameterSet& set) {
   // Which published set has exactly these values?
@@ -51,13 +79,13 @@ std::optional<json> PublishedResults(std::string_view scenario, const control::P
 
   json out;
   if (scenario == "s1") {
-    const json row = FindRow(ReadPublished("table7_s1.json"), controller, which);
+    const json row = FindRow(ReadPublishedTable("table7_s1.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out = WithoutKeys(row, {"controller", "set"});
   } else if (scenario == "d1") {
-    const json row = FindRow(ReadPublished("table8_d1.json"), controller, which);
-    const json pos = FindRow(ReadPublished("tableA5_d1_position.json"), controller, which);
-    const json att = FindRow(ReadPublished("tableA6_d1_attitude.json"), controller, which);
+    const json row = FindRow(ReadPublishedTable("table8_d1.json"), controller, which);
+    const json pos = FindRow(ReadPublishedTable("tableA5_d1_position.json"), controller, which);
+    const json att = FindRow(ReadPublishedTable("tableA6_d1_attitude.json"), controller, which);
     if (row.is_null() && pos.is_null() && att.is_null()) return std::nullopt;
     if (!row.is_null()) out = WithoutKeys(row, {"controller", "set"});
     json channels = json::object();
@@ -65,11 +93,11 @@ std::optional<json> PublishedResults(std::string_view scenario, const control::P
     if (!att.is_null()) channels.update(att["channels"]);
     out["channels"] = channels;
   } else if (scenario == "d2") {
-    const json row = FindRow(ReadPublished("table9_d2.json"), controller, which);
+    const json row = FindRow(ReadPublishedTable("table9_d2.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out = WithoutKeys(row, {"controller", "set"});
   } else if (scenario == "d3") {
-    const json row = FindRow(ReadPublished("table10_d3.json"), controller, which);
+    const json row = FindRow(ReadPublishedTable("table10_d3.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out["summary"] = WithoutKeys(row, {"controller", "set", "failed_sectors"});
   } else {

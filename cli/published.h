@@ -15,4 +15,10 @@ namespace qtune::cli {
 // published sets (recognized by its values, not its name) or the paper has no such row.
 std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const control::ParameterSet& set);
 
+// One table of data/published/ (e.g. "table9_d2.json"): an object whose "rows" is an array of objects with a
+// string "controller" (and "set", except Table 6, whose sets are columns). A missing,
+// malformed or misshapen file is qtune::InvalidInput naming it (the shipped data is incomplete, not "no paper
+// value").
+nlohmann::json ReadPublishedTable(const char* file);
+
 }  // namespace qtune::cli

@@ -29,12 +29,6 @@ struct ReproduceOptions {
   bool quiet = false;
 };
 
-json ReadPublishedTable(const char* file) {
-  std::ifstream in(io::DataDir() / "published" / file);
-  if (!in) return json();
-  return json::parse(in, nullptr, false);
-}
-
 json PaperRow(const json& table, const std::string& controller, const std::string& set) {
   if (!table.is_object()) return json();
   for (const auto& r : table["rows"]) {
@@ -207,9 +201,13 @@ int RunReproduce(const ReproduceOptions& o) {
 Run SetupReproduce(CLI::App& app) {
   auto o = std::make_shared<ReproduceOptions>();
   CLI::App* sub = app.add_subcommand("reproduce", "The whole study: 8 tuning runs, then Tables 6-10 beside the paper");
-  sub->add_option("--out", o->out, "Directory for reproduce.json, traces and the selected parameter files");
-  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")->capture_default_str();
-  sub->add_option("--seed", o->seed, "Random seed of every tuning run")->capture_default_str();
+  sub->add_option("--out", o->out, "Directory for reproduce.json, traces and the selected parameter files")->check(NonEmpty());
+  sub->add_option("--threads", o->threads, "Parallel evaluations (results do not depend on it)")
+      ->capture_default_str()
+      ->check(IntegerIn(1, kMaxThreads));
+  sub->add_option("--seed", o->seed, "Random seed of every tuning run")
+      ->capture_default_str()
+      ->check(IntegerIn(0, kMaxSeed));
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   return [o] { return RunReproduce(*o); };
 }

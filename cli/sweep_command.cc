@@ -89,7 +89,7 @@ Run SetupSweep(CLI::App& app) {
   sub->add_option("--scenario", o->scenario, "d3 or a sweep scenario file")->capture_default_str();
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
-  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)");
+  sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)")->check(NonEmpty());
   o->solver.Register(sub);
   return [o] { return RunSweep(*o); };
 }

@@ -9,7 +9,9 @@
 // --params: the quadrotor hover attitude model (Eq. 70) with the weights of a parameter set, plus the Sec. 2.6
 // checks (controllability rank, Routh-Hurwitz of the PID channels, closed-loop eigenvalues).
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 #include <initializer_list>
 #include <set>
 #include <sstream>
@@ -37,6 +39,10 @@ struct SynthOptions {
 };
 
 json ReadInput(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(file, ec)) throw InvalidInput(fmt::format("--input {}: is a directory", file));
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
+    throw InvalidInput(fmt::format("--input {}: is not a regular file", file));
   std::ifstream in(file);
   if (!in) throw InvalidInput(fmt::format("--input {}: cannot open file", file));
   std::stringstream buffer;
@@ -175,6 +181,8 @@ json SynthHinf(const json& in, const std::string& file) {
   g.D12 = Matrix(in, file, "D12");
   g.D21 = Matrix(in, file, "D21");
   g.D22 = Matrix(in, file, "D22");
+  if (in.contains("mode") && !in["mode"].is_string())
+    throw InvalidInput(fmt::format("--input {}: 'mode' must be a string (state-feedback or output-feedback)", file));
   const std::string mode = in.value("mode", "state-feedback");
   if (mode != "state-feedback" && mode != "output-feedback")
     throw InvalidInput(fmt::format("--input {}: unknown mode '{}' (expected state-feedback or output-feedback)", file,
@@ -291,6 +299,7 @@ int RunSynth(const SynthOptions& o) {
     doc = SynthForParams(o);
   } else {
     if (o.problem == "pid") throw InvalidInput("qtune synth pid: takes --params, not --input");
+    if (!o.plant.empty()) throw InvalidInput("qtune synth: --plant applies to --params only (--input carries its matrices)");
     const json in = ReadInput(o.input);
     doc = o.problem == "hinf" ? SynthHinf(in, o.input) : SynthCareOrLqr(in, o.input, o.problem == "lqr");
   }
@@ -308,9 +317,9 @@ Run SetupSynth(CLI::App& app) {
   sub->add_option("problem", o->problem, "care, lqr, hinf, or pid (--params only)")
       ->required()
       ->check(CLI::IsMember({"care", "lqr", "hinf", "pid"}));
-  sub->add_option("--input", o->input, "Matrices as JSON (row-major nested arrays)");
+  sub->add_option("--input", o->input, "Matrices as JSON (row-major nested arrays)")->check(NonEmpty());
   sub->add_option("--params", o->params, "A parameter set: the quadrotor attitude model with its weights");
-  sub->add_option("--plant", o->plant, "Plant parameter file for --params (default: Table 2)");
+  sub->add_option("--plant", o->plant, "Plant parameter file for --params (default: Table 2)")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   return [o] { return RunSynth(*o); };
 }

@@ -1,7 +1,9 @@
 #include "qtune/problems/tuning.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include <nlohmann/json.hpp>
 #include <cmath>
@@ -25,8 +27,8 @@ void ObjectiveWeights::Validate() const {
   RequireNonNegative(lambda_overshoot, "objective weight lambda_overshoot");
   RequireNonNegative(lambda_settling, "objective weight lambda_settling");
   RequireNonNegative(lambda_rate, "objective weight lambda_rate");
-  RequireFinite(overshoot_bar, "objective overshoot_bar");
-  RequireFinite(settling_bar, "objective settling_bar");
+  RequireNonNegative(overshoot_bar, "objective overshoot_bar");
+  RequireNonNegative(settling_bar, "objective settling_bar");
 }
 
 ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon) {
@@ -153,6 +155,9 @@ opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
 }
 
 ObjectiveSettings LoadObjectiveSettings(const std::string& file) {
+  std::error_code ec;
+  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
+    throw InvalidInput(fmt::format("{}: is not a regular file", file));
   std::ifstream in(file);
   if (!in) throw InvalidInput(fmt::format("{}: cannot open file", file));
   nlohmann::json j;

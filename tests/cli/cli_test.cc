@@ -620,6 +620,40 @@ TEST_F(Cli, SynthHinfOutputFeedbackFromMatrices) {
   ExpectError(Run({"synth", "lqr", "--input", lqr.string()}), 1, {lqr.string(), "unknown key 'gamma'"});
 }
 
+TEST_F(Cli, BadInputFoundByFuzzing) {
+  // Each was a hang, an unbounded allocation, a leaked exception or a silently ignored input (black-box review,
+  // 2026-12-12); each is now a one-line error naming the input.
+  const fs::path data(QTUNE_SOURCE_DATA_DIR);
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", "s1", "--sample-spacing",
+                   "1e-7"}),
+              1, {"sample_spacing", "1e+07 samples"});
+  ExpectError(Run({"sweep", "--controller", "smc", "--params", "smc-pso", "--quiet", "--azimuth-step", "0.001"}), 1,
+              {"azimuth step", "0.001"});
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "/dev/zero", "--scenario", "s1"}), 1,
+              {"/dev/zero", "not a regular file"});
+  json params = json::parse(ReadAll(data / "params" / "pid-pso.json"));
+  params["bogus"] = 1;
+  const auto extra = Write("extra.json", params.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", extra.string(), "--scenario", "s1"}), 1,
+              {extra.string(), "'bogus'"});
+  json d1 = json::parse(ReadAll(data / "scenarios" / "d1.json"));
+  d1["disturbance"].erase("force");
+  const auto windless = Write("windless.json", d1.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", windless.string()}), 1,
+              {windless.string(), "'force'"});
+  json s1 = json::parse(ReadAll(data / "scenarios" / "s1.json"));
+  s1["sweep"] = json::object();
+  const auto mixed = Write("mixed.json", s1.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", mixed.string()}), 1,
+              {mixed.string(), "'sweep' applies only to sweep scenarios"});
+  const auto mode = Write("mode3.json", R"({"A": [[-1]], "B1": [[1, 0]], "B2": [[1]], "C1": [[1], [0]], "C2": [[1]],
+    "D11": [[0, 0], [0, 0]], "D12": [[0], [1]], "D21": [[0, 1]], "D22": [[0]], "mode": 3})");
+  ExpectError(Run({"synth", "hinf", "--input", mode.string()}), 1, {mode.string(), "'mode' must be a string"});
+  ExpectError(Run({"synth", "hinf", "--input", mode.string(), "--plant", "x.json"}), 1, {"--plant applies to --params"});
+  ExpectError(Run({"evaluate", "--controller", "smc\nINJECTED", "--params", "smc-pso", "--scenario", "s1"}), 0,
+              {"smc\\nINJECTED"});
+}
+
 TEST_F(Cli, SynthHinfPublishedExamplesInData) {
   // data/synth/: the published gamma_opt of Benner, Byers, Mehrmann & Xu (2007), Sec. 6, through the CLI at a
   // bracket of relative width 1e-10 (the library test, tests/control/hinf_test.cc, has the same examples).
@@ -777,8 +811,16 @@ TEST_F(Cli, OptimizeIsIndependentOfTheThreadCount) {
 TEST_F(Cli, OptimizeBadInput) {
   ExpectError(Run({"optimize", "--controller", "pid", "--optimizer", "simplex"}), 1, {"'simplex'"});
   ExpectError(Run({"optimize", "--controller", "mpc", "--optimizer", "pso"}), 1, {"'mpc'"});
-  ExpectError(Run({"optimize", "--controller", "pid", "--optimizer", "pso", "--budget", "0"}), 1, {"--budget"});
-  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--threads", "0"}), 1, {"--threads"});
+  // Out-of-range integers are command-line errors (exit 2), checked on the text: no silent saturation.
+  ExpectError(Run({"optimize", "--controller", "pid", "--optimizer", "pso", "--budget", "0"}), 2, {"--budget"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--threads", "0"}), 2, {"--threads"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--budget", "99999999999999999999"}), 2,
+              {"--budget", "99999999999999999999"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--seed", "18446744073709551616"}), 2,
+              {"--seed"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--population", "100000000"}), 2,
+              {"--population"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--out", ""}), 2, {"--out"});
   ExpectError(Run({"optimize", "--optimizer", "pso"}), 1, {"exactly one"});
   ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--out", "/proc/qtune-no"}), 1,
               {"--out", "/proc/qtune-no"});
@@ -805,6 +847,8 @@ TEST_F(Cli, CompareSideBySideWithConvergenceCsv) {
   EXPECT_EQ(rows, 120);
   EXPECT_TRUE(fs::exists(out / "pso_bobyqa.csv"));
   ExpectError(Run({"compare", "--problem", "sphere", "--optimizers", "pso,foo"}), 1, {"'foo'"});
+  ExpectError(Run({"compare", "--problem", "sphere", "--optimizers", "pso,"}), 1, {"empty name"});
+  ExpectError(Run({"compare", "--problem", "sphere", "--optimizers", "pso,pso"}), 1, {"'pso' appears twice"});
   ExpectError(Run({"compare", "--problem", "sphere", "--optimizers", "pso,,rcga"}), 1, {"--optimizers", "empty"});
   ExpectError(Run({"compare", "--controller", "pid", "--optimizers", "bobyqa+pso"}), 1, {"bobyqa+pso", "global"});
 }

@@ -87,6 +87,11 @@ TEST(DataDir, FollowsTheEnvironment) {
   EXPECT_TRUE(fs::equivalent(DataDir(), kShipped));
   ::setenv("QTUNE_DATA_DIR", "/nonexistent/qtune-data", 1);
   ExpectInvalid([] { DataDir(); }, {"/nonexistent/qtune-data", "QTUNE_DATA_DIR"});
+  ::setenv("QTUNE_DATA_DIR", "", 1);  // set but empty: an error, not a silent fallback to the default
+  ExpectInvalid([] { DataDir(); }, {"QTUNE_DATA_DIR", "empty"});
+  const std::string file = (kShipped / "plant" / "table2.json").string();
+  ::setenv("QTUNE_DATA_DIR", file.c_str(), 1);
+  ExpectInvalid([] { DataDir(); }, {"table2.json", "is not a directory"});
   if (old) ::setenv("QTUNE_DATA_DIR", saved.c_str(), 1);
   else ::unsetenv("QTUNE_DATA_DIR");
 }

@@ -44,6 +44,9 @@ json ReadJson(const fs::path& file) {
   std::error_code ec;
   if (fs::is_directory(file, ec))
     throw InvalidInput(fmt::format("{}: is a directory, not a JSON file", file.string()));
+  // A device or a FIFO (/dev/zero, a pipe without a writer) would be read forever.
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
+    throw InvalidInput(fmt::format("{}: is not a regular file", file.string()));
   std::ifstream in(file);
   if (!in) throw InvalidInput(fmt::format("{}: cannot open file", file.string()));
   std::stringstream buffer;
@@ -118,13 +121,17 @@ class Reader {
 
 fs::path DataDir() {
   const char* env = std::getenv("QTUNE_DATA_DIR");
-  fs::path dir = (env && *env) ? fs::path(env) : fs::path(QTUNE_DATA_DIR_DEFAULT);
+  if (env && !*env) throw InvalidInput("QTUNE_DATA_DIR is set but empty (unset it for the default data directory)");
+  fs::path dir = env ? fs::path(env) : fs::path(QTUNE_DATA_DIR_DEFAULT);
 #ifdef QTUNE_DATA_DIR_INSTALLED
   // An installed library whose source tree is gone finds the data it installed.
-  if (!(env && *env) && !fs::is_directory(dir)) dir = fs::path(QTUNE_DATA_DIR_INSTALLED);
+  if (!env && !fs::is_directory(dir)) dir = fs::path(QTUNE_DATA_DIR_INSTALLED);
 #endif
-  if (!fs::is_directory(dir))
-    throw InvalidInput(fmt::format("data directory {} does not exist (set QTUNE_DATA_DIR)", dir.string()));
+  if (!fs::is_directory(dir)) {
+    std::error_code ec;
+    throw InvalidInput(fmt::format("data directory {} {} (set QTUNE_DATA_DIR)", dir.string(),
+                                   fs::exists(dir, ec) ? "is not a directory" : "does not exist"));
+  }
   return dir;
 }
 
@@ -175,6 +182,15 @@ sim::Scenario LoadScenario(const fs::path& file) {
   else if (metrics == "sweep") s.metrics = sim::MetricsKind::kSweep;
   else throw InvalidInput(fmt::format("{}: unknown metrics '{}' (expected step, tracking or sweep)", r.where(), metrics));
   s.horizon = r.Number("horizon");
+  // Blocks of another kind of scenario would be ignored; they are errors instead.
+  auto only_for = [&](const char* key, bool allowed, const char* kind) {
+    if (r.Has(key) && !allowed)
+      throw InvalidInput(fmt::format("{}: '{}' applies only to {} scenarios", r.where(), key, kind));
+  };
+  only_for("step_metrics", s.metrics == sim::MetricsKind::kStep, "step");
+  only_for("tracking_metrics", s.metrics == sim::MetricsKind::kTracking, "tracking");
+  only_for("sweep", s.metrics == sim::MetricsKind::kSweep, "sweep");
+  only_for("reference", s.plant == sim::PlantKind::kFull, "full-plant");
 
   if (r.Has("reference")) {
     const Reader ref = r.Object("reference");
@@ -203,7 +219,14 @@ sim::Scenario LoadScenario(const fs::path& file) {
   if (r.Has("disturbance")) {
     const Reader d = r.Object("disturbance");
     d.OnlyKeys({"force", "r_cp", "t_on", "t_off", "tau_g"});
-    if (d.Has("force")) s.wind.force_B = d.Vector3("force");
+    // A sweep sets the force per azimuth; any other disturbance needs its force (no silent zero wind).
+    if (s.metrics == sim::MetricsKind::kSweep) {
+      if (d.Has("force"))
+        throw InvalidInput(fmt::format("{}: a sweep sets the force per azimuth ('sweep' block), not 'force'",
+                                       d.where()));
+    } else {
+      s.wind.force_B = d.Vector3("force");
+    }
     s.wind.r_cp = d.Has("r_cp") ? d.Vector3("r_cp") : Eigen::Vector3d::Zero();
     s.wind.t_on = d.Number("t_on");
     s.wind.t_off = d.Number("t_off");
@@ -300,6 +323,7 @@ sim::Scenario ShippedScenario(std::string_view name) {
 control::ParameterSet LoadParameterSet(const fs::path& file) {
   const json j = ReadJson(file);
   const Reader r(j, file.string());
+  r.OnlyKeys({"controller", "name", "source", "notes", "parameters"});
   const std::string controller = r.String("controller");  // its messages already name the file
   const control::ControllerKind kind = [&] {
     try {

@@ -275,6 +275,8 @@ SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const control
   const long count = std::lround(count_real);
   RequireFormat(azimuth_step_deg > 0.0 && azimuth_step_deg <= 180.0 && std::fabs(count_real - double(count)) < 1e-9,
                 "azimuth step", "must divide 360 degrees, got {}", azimuth_step_deg);
+  RequireFormat(azimuth_step_deg >= kMinAzimuthStepDeg, "azimuth step", "must be >= {} deg (at most 3600 azimuths), got {}",
+                kMinAzimuthStepDeg, azimuth_step_deg);
   RequireFinite(disturbance_scale, "disturbance scale");
   RequireFormat(disturbance_scale >= 0.0, "disturbance scale", "must be >= 0, got {}", disturbance_scale);
 

@@ -13,6 +13,10 @@ void Scenario::Validate() const {
   RequirePositive(horizon, where + ": horizon");
   solver.Validate();
   RequireNonNegative(sample_spacing, where + ": sample_spacing");
+  // A bound on the samples: 1e7 per run is 1 us over 10 s; past it a typo would exhaust memory.
+  if (sample_spacing > 0.0 && !(horizon / sample_spacing <= kMaxSamples))
+    throw InvalidInput(fmt::format("{}: sample_spacing {} s gives more than {:g} samples over the {} s horizon", where,
+                                   sample_spacing, kMaxSamples, horizon));
   RequirePositive(wind.tau_g, where + ": disturbance tau_g");
   RequireFinite(wind.t_on, where + ": disturbance t_on");
   RequireFinite(wind.t_off, where + ": disturbance t_off");
@@ -38,6 +42,8 @@ void Scenario::Validate() const {
       break;
     case MetricsKind::kTracking:
       Require(plant == PlantKind::kFull, where, "tracking metrics need the full plant");
+      if (reference.kind == model::Reference::Kind::kHelix)
+        Require(reference.radius > 0.0 && std::isfinite(reference.radius), where, "the helix radius must be > 0");
       Require(tracking.wind_on - tracking.pre_window >= 0.0 && tracking.wind_off <= horizon, where,
               "the wind window and the pre-window must lie inside the horizon");
       RequirePositive(tracking.hold, where + ": recovery hold");
@@ -47,9 +53,19 @@ void Scenario::Validate() const {
       RequireFinite(sweep_horizontal_force, where + ": horizontal_force");
       RequireFinite(sweep_vertical_force, where + ": vertical_force");
       RequirePositive(azimuth_step_deg, where + ": azimuth_step_deg");
+      Require(azimuth_step_deg >= kMinAzimuthStepDeg, where, "azimuth_step_deg must be >= 0.1 (at most 3600 azimuths)");
       RequirePositive(event_excursion_deg, where + ": event excursion");
       RequirePositive(event_rate_rp, where + ": event rate");
       RequirePositive(d3.horizon, where + ": d3 horizon");
+      Require(d3.saturation_level > 0.0 && d3.saturation_level <= 1.0, where,
+              "saturation_level must be in (0, 1] (a fraction of the input bound)");
+      RequirePositive(d3.thresholds.recovery_window, where + ": recovery_window");
+      RequirePositive(d3.thresholds.safe_excursion_deg, where + ": safe excursion");
+      RequirePositive(d3.thresholds.flip_excursion_deg, where + ": flip excursion");
+      RequirePositive(d3.thresholds.rate_limit, where + ": rate limit");
+      RequirePositive(d3.thresholds.recovery_excursion_deg, where + ": recovery excursion");
+      RequirePositive(d3.thresholds.recovery_rate, where + ": recovery rate");
+      RequireNonNegative(d3.thresholds.saturation_pct, where + ": saturation_pct");
       break;
   }
 }

@@ -14,6 +14,11 @@ namespace qtune::sim {
 enum class PlantKind { kFull, kAttitudeOnly };
 enum class MetricsKind { kStep, kTracking, kSweep };
 
+// Limits Validate enforces beyond the physics: a sampled run keeps at most kMaxSamples samples, and a sweep's
+// azimuth grid is at least kMinAzimuthStepDeg (3600 azimuths).
+inline constexpr double kMaxSamples = 1e7;
+inline constexpr double kMinAzimuthStepDeg = 0.1;
+
 struct Scenario {
   std::string name;         // "s1", "d1", "d2", "d3"
   std::string description;  // one line

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "qtune/core/error.h"
 #include "qtune/ode/dormand_prince.h"
 #include "qtune/sim/closed_loop.h"
 
@@ -76,6 +77,9 @@ template <class Loop, class Events = ode::NoEvents>
 SimulationInfo Simulate(const Loop& loop, double horizon, const ode::Options& options, double max_spacing,
                         Trajectory* trajectory, const Events& events = {}) {
   using State = typename Loop::State;
+  // Scenario::Validate bounds the samples (kMaxSamples); this keeps the per-step piece count an int for any caller.
+  Require(!(max_spacing > 0.0) || horizon / max_spacing <= 1e9, "Simulate: max_spacing",
+          "gives more than 1e9 samples over the horizon");
   State y = Loop::InitialState();
   State scratch;
   LoopOutputs outputs;
