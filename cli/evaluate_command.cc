@@ -56,9 +56,17 @@ int RunEvaluate(const EvaluateOptions& o) {
     else PrintTrackingTable(stdout, doc);
     if (published) PrintComparison(stdout, doc, *published);
   }
-  // A failed simulation is reported in the output and in the exit code.
-  if (result.contains("synthesis") && result["synthesis"]["status"] != "ok") return 1;
-  return result["simulation"]["status"] == "reached_end" ? 0 : 1;
+  // A failed simulation is reported in the output, in the exit code and in one line on stderr.
+  if (result.contains("synthesis") && result["synthesis"]["status"] != "ok") {
+    fmt::print(stderr, "qtune: the synthesis failed: {}\n", result["synthesis"]["status"].get<std::string>());
+    return 1;
+  }
+  if (result["simulation"]["status"] != "reached_end") {
+    fmt::print(stderr, "qtune: the simulation ended with status {}\n",
+               result["simulation"]["status"].get<std::string>());
+    return 1;
+  }
+  return 0;
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // and errors to stderr. Exit codes: 0 success, 1 bad input or failure, 2 bad command line.
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <system_error>
 #include <string>
 #include <vector>
@@ -76,6 +77,9 @@ int main(int argc, char** argv) {
       return code;
     }
     return 2;
+  } catch (const std::filesystem::filesystem_error& e) {  // a path that cannot be inspected (too long, ...)
+    fmt::print(stderr, "qtune: error: {}\n", OneLine(e.what()));
+    return 1;
   } catch (const std::system_error& e) {  // fmt's report of a failed write to stdout
     fmt::print(stderr, "qtune: error: writing the results failed ({})\n", OneLine(e.what()));
     return 1;

@@ -51,6 +51,7 @@ int RunObjective(const ObjectiveOptions& o) {
     for (const auto& [k, v] : doc["objective"].items()) fmt::print("  {:<20} {:>12}\n", k, Cell(v, 8));
     if (!ok) fmt::print("  cost seen by an optimizer (failure penalty): {}\n", Cell(doc["cost"], 8));
   }
+  if (!ok) fmt::print(stderr, "qtune: the evaluation ended with status {}\n", doc["status"].get<std::string>());
   return ok ? 0 : 1;
 }
 

@@ -34,13 +34,10 @@ json WithoutKeys(json row, std::initializer_list<const char*> keys) {
 json ReadPublishedTable(const char* file) {
   const std::filesystem::path p = io::DataDir() / "published" / file;
   const std::string path = p.string();
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(p, ec)) throw InvalidInput(fmt::format("{}: not found (or not a file)", path));
-  std::ifstream in(p);
-  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", path));
+  const std::string text = io::ReadInputFile(p, path);
   json table;
   try {
-    table = json::parse(in);
+    table = json::parse(text);
   } catch (const json::exception& e) {
     std::string what = e.what();
     for (char& c : what) if (c == '\n') c = ' ';

@@ -70,9 +70,15 @@ int RunSweep(const SweepOptions& o) {
   }
   // A failed synthesis leaves nothing to sweep, and a numerically failed azimuth (non-finite, step-size underflow,
   // RHS cap) is not a trustworthy result: both are reported in the output and in the exit code.
-  if (!e.synthesis.ok) return 1;
-  for (const auto& sim : e.sims) {
-    if (sim.status != ode::Status::kReachedEnd && sim.status != ode::Status::kEvent) return 1;
+  if (!e.synthesis.ok) {
+    fmt::print(stderr, "qtune: the synthesis failed: {}\n", e.synthesis.status);
+    return 1;
+  }
+  int failed = 0;
+  for (const auto& sim : e.sims) failed += sim.status != ode::Status::kReachedEnd && sim.status != ode::Status::kEvent;
+  if (failed > 0) {
+    fmt::print(stderr, "qtune: {} azimuth simulation(s) failed numerically (see their status)\n", failed);
+    return 1;
   }
   return 0;
 }

@@ -39,14 +39,7 @@ struct SynthOptions {
 };
 
 json ReadInput(const std::string& file) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(file, ec)) throw InvalidInput(fmt::format("--input {}: is a directory", file));
-  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
-    throw InvalidInput(fmt::format("--input {}: is not a regular file", file));
-  std::ifstream in(file);
-  if (!in) throw InvalidInput(fmt::format("--input {}: cannot open file", file));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  const std::string text = io::ReadInputFile(file, "--input " + file);
   try {
     std::vector<std::set<std::string>> keys;  // a repeated key is an error, as in the data files
     const json::parser_callback_t check = [&](int, json::parse_event_t event, json& parsed) {
@@ -57,7 +50,7 @@ json ReadInput(const std::string& file) {
             fmt::format("--input {}: key '{}' appears twice in one object", file, parsed.get<std::string>()));
       return true;
     };
-    json j = json::parse(buffer.str(), check);
+    json j = json::parse(text, check);
     if (!j.is_object()) throw InvalidInput(fmt::format("--input {}: expected a JSON object", file));
     return j;
   } catch (const json::exception& e) {
@@ -301,11 +294,18 @@ int RunSynth(const SynthOptions& o) {
     if (o.problem == "pid") throw InvalidInput("qtune synth pid: takes --params, not --input");
     if (!o.plant.empty()) throw InvalidInput("qtune synth: --plant applies to --params only (--input carries its matrices)");
     const json in = ReadInput(o.input);
-    doc = o.problem == "hinf" ? SynthHinf(in, o.input) : SynthCareOrLqr(in, o.input, o.problem == "lqr");
+    try {
+      doc = o.problem == "hinf" ? SynthHinf(in, o.input) : SynthCareOrLqr(in, o.input, o.problem == "lqr");
+    } catch (const InvalidInput& e) {  // the library's size and value checks: name the file
+      const std::string what = e.what();
+      if (what.rfind("--input", 0) == 0) throw;
+      throw InvalidInput(fmt::format("--input {}: {}", o.input, what));
+    }
   }
   if (format == Format::kJson) fmt::print("{}\n", doc.dump(2));
   else Print(doc);
   const bool ok = !doc.contains("status") || doc["status"] == "ok";
+  if (!ok) fmt::print(stderr, "qtune: the synthesis ended with status {}\n", doc["status"].get<std::string>());
   return ok ? 0 : 1;
 }
 

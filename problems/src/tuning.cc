@@ -155,14 +155,10 @@ opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
 }
 
 ObjectiveSettings LoadObjectiveSettings(const std::string& file) {
-  std::error_code ec;
-  if (std::filesystem::exists(file, ec) && !std::filesystem::is_regular_file(file, ec))
-    throw InvalidInput(fmt::format("{}: is not a regular file", file));
-  std::ifstream in(file);
-  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", file));
+  const std::string text = io::ReadInputFile(file, file);
   nlohmann::json j;
   try {
-    j = nlohmann::json::parse(in);
+    j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     std::string what = e.what();
     std::replace(what.begin(), what.end(), '\n', ' ');
@@ -231,16 +227,24 @@ std::unique_ptr<opt::Problem> MakeProblem(std::string_view name) {
   if (dash != std::string::npos) {
     base = s.substr(0, dash);
     const std::string digits = s.substr(dash + 1);
-    const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(), ::isdigit) && digits.size() < 4;
+    const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(), ::isdigit);
     if (!numeric) throw InvalidInput(fmt::format("unknown problem '{}' (expected pid, lqr, hinf, smc, or "
                                                  "sphere|rosenbrock|rastrigin|ackley[-N])", name));
+    if (digits.size() > 3 || std::stoi(digits) < 1)
+      throw InvalidInput(fmt::format("problem '{}': the dimension N must be in [1, 999]", name));
     dim = std::stoi(digits);
   }
+  TestFunction::Kind kind;
   try {
-    return std::make_unique<TestFunction>(ParseTestFunction(base), dim);
+    kind = ParseTestFunction(base);
   } catch (const InvalidInput&) {
     throw InvalidInput(fmt::format("unknown problem '{}' (expected pid, lqr, hinf, smc, or "
                                    "sphere|rosenbrock|rastrigin|ackley[-N])", name));
+  }
+  try {
+    return std::make_unique<TestFunction>(kind, dim);  // e.g. rosenbrock needs N >= 2
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fmt::format("problem '{}': {}", name, e.what()));
   }
 }
 

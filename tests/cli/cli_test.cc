@@ -630,7 +630,7 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   ExpectError(Run({"sweep", "--controller", "smc", "--params", "smc-pso", "--quiet", "--azimuth-step", "0.001"}), 1,
               {"azimuth step", "0.001"});
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "/dev/zero", "--scenario", "s1"}), 1,
-              {"/dev/zero", "not a regular file"});
+              {"/dev/zero", "larger than 64 MiB"});
   json params = json::parse(ReadAll(data / "params" / "pid-pso.json"));
   params["bogus"] = 1;
   const auto extra = Write("extra.json", params.dump());
@@ -650,6 +650,13 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
     "D11": [[0, 0], [0, 0]], "D12": [[0], [1]], "D21": [[0, 1]], "D22": [[0]], "mode": 3})");
   ExpectError(Run({"synth", "hinf", "--input", mode.string()}), 1, {mode.string(), "'mode' must be a string"});
   ExpectError(Run({"synth", "hinf", "--input", mode.string(), "--plant", "x.json"}), 1, {"--plant applies to --params"});
+  ExpectError(Run({"synth", "lqr", "--input", dir_.string()}), 1, {dir_.string(), "is a directory"});
+  const auto sizes = Write("sizes.json", R"({"A": [[0, 1], [0, 0]], "B": [[0], [1]], "Q": [[1, 0, 0], [0, 1, 0]], "R": [[1]]})");
+  ExpectError(Run({"synth", "lqr", "--input", sizes.string()}), 1, {sizes.string(), "Q"});
+  ExpectError(Run({"optimize", "--problem", "rosenbrock-1", "--optimizer", "pso"}), 1, {"rosenbrock-1", "dimension"});
+  ExpectError(Run({"optimize", "--problem", "sphere-100000", "--optimizer", "pso"}), 1, {"sphere-100000", "[1, 999]"});
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", std::string(300, 'x'), "--scenario", "s1"}), 1,
+              {"File name too long"});
   ExpectError(Run({"evaluate", "--controller", "smc\nINJECTED", "--params", "smc-pso", "--scenario", "s1"}), 0,
               {"smc\\nINJECTED"});
 }

@@ -41,18 +41,9 @@ json ParseStrict(const std::string& text, const std::string& where) {
 }
 
 json ReadJson(const fs::path& file) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec))
-    throw InvalidInput(fmt::format("{}: is a directory, not a JSON file", file.string()));
-  // A device or a FIFO (/dev/zero, a pipe without a writer) would be read forever.
-  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
-    throw InvalidInput(fmt::format("{}: is not a regular file", file.string()));
-  std::ifstream in(file);
-  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", file.string()));
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  const std::string text = ReadInputFile(file, file.string());
   try {
-    return ParseStrict(buffer.str(), file.string());
+    return ParseStrict(text, file.string());
   } catch (const json::exception& e) {  // parse_error, or out_of_range for a number like 1e999
     // nlohmann's message carries the byte position; keep it on one line.
     std::string what = e.what();
@@ -118,6 +109,23 @@ class Reader {
 };
 
 }  // namespace
+
+std::string ReadInputFile(const fs::path& file, std::string_view label) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw InvalidInput(fmt::format("{}: is a directory, not a file", label));
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", label));
+  std::string text;
+  char chunk[1 << 16];
+  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
+    text.append(chunk, static_cast<std::size_t>(in.gcount()));
+    // A bound instead of a regular-file test, so that pipes work: /dev/zero ends here, not in bad_alloc.
+    if (text.size() > kMaxInputBytes)
+      throw InvalidInput(fmt::format("{}: larger than {} MiB (not a qtune input file?)", label, kMaxInputBytes >> 20));
+  }
+  if (in.bad()) throw InvalidInput(fmt::format("{}: reading failed", label));
+  return text;
+}
 
 fs::path DataDir() {
   const char* env = std::getenv("QTUNE_DATA_DIR");

@@ -18,6 +18,12 @@ namespace qtune::io {
 // library) <prefix>/share/qtune/data. Throws if none exists.
 std::filesystem::path DataDir();
 
+// The whole text of an input file, for every reader of qtune's inputs. `label` prefixes the messages (e.g. the
+// option name). A directory, an unopenable file, or more than kMaxInputBytes (a device such as /dev/zero) is
+// qtune::InvalidInput; pipes (/dev/stdin, <(...)) are read like files.
+inline constexpr std::size_t kMaxInputBytes = 64u << 20;
+std::string ReadInputFile(const std::filesystem::path& file, std::string_view label);
+
 // data/plant/table2.json format: mass, gravity, inertia[3], rotor_inertia, arm_length, thrust_coefficient,
 // drag_coefficient, translational_damping[3], rotational_damping[3], u1_max, u23_max, u4_max (SI units).
 model::QuadrotorParams LoadPlantParams(const std::filesystem::path& file);
