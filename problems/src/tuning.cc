@@ -173,7 +173,8 @@ ObjectiveSettings LoadObjectiveSettings(const std::string& file) {
       throw InvalidInput(fmt::format("{}: unknown key '{}'", file, key));
   }
   auto number = [&](const char* key) {
-    if (!j.contains(key) || !j[key].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be a number", file, key));
+    if (!j.contains(key)) throw InvalidInput(fmt::format("{}: missing key '{}'", file, key));
+    if (!j[key].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be a number", file, key));
     return j[key].get<double>();
   };
   auto vec3 = [&](const char* key) {
@@ -199,6 +200,9 @@ ObjectiveSettings LoadObjectiveSettings(const std::string& file) {
   if (!j.contains("scenario") || !j["scenario"].is_string())
     throw InvalidInput(fmt::format("{}: 'scenario' must be a shipped scenario name", file));
   s.scenario = j["scenario"].get<std::string>();
+  const auto shipped = io::ShippedScenarioNames();
+  if (std::find(shipped.begin(), shipped.end(), s.scenario) == shipped.end())
+    throw InvalidInput(fmt::format("{}: 'scenario' names no shipped scenario: '{}'", file, s.scenario));
   try {
     s.weights.Validate();
     RequirePositive(s.failure_penalty, "failure_penalty");

@@ -641,6 +641,16 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   const auto windless = Write("windless.json", d1.dump());
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", windless.string()}), 1,
               {windless.string(), "'force'"});
+  d1 = json::parse(ReadAll(data / "scenarios" / "d1.json"));
+  d1["disturbance"]["t_on"] = 100.0;
+  const auto late = Write("late.json", d1.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", late.string()}), 1,
+              {late.string(), "t_on", "never act"});
+  d1 = json::parse(ReadAll(data / "scenarios" / "d1.json"));
+  d1["notes"] = 5;
+  const auto notes = Write("notes.json", d1.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", notes.string()}), 1,
+              {notes.string(), "'notes' must be a string"});
   json s1 = json::parse(ReadAll(data / "scenarios" / "s1.json"));
   s1["sweep"] = json::object();
   const auto mixed = Write("mixed.json", s1.dump());

@@ -84,6 +84,12 @@ class Reader {
     if (!v.is_string()) throw InvalidInput(fmt::format("{}: '{}' must be a string", where_, key));
     return v.get<std::string>();
   }
+  // The documentation keys, when present, must be strings (a number there is a mistake, not a note).
+  void DocumentationStrings() const {
+    for (const char* key : {"source", "notes", "description"}) {
+      if (Has(key)) (void)String(key);
+    }
+  }
   std::string StringOr(const std::string& key, const std::string& fallback) const {
     return Has(key) ? String(key) : fallback;
   }
@@ -149,6 +155,7 @@ model::QuadrotorParams LoadPlantParams(const fs::path& file) {
   r.OnlyKeys({"source", "notes", "units", "mass", "gravity", "inertia", "rotor_inertia", "arm_length",
               "thrust_coefficient", "drag_coefficient", "translational_damping", "rotational_damping", "u1_max",
               "u23_max", "u4_max", "tau_rp_max"});
+  r.DocumentationStrings();
   model::QuadrotorParams p;
   p.mass = r.Number("mass");
   p.gravity = r.Number("gravity");
@@ -177,6 +184,7 @@ sim::Scenario LoadScenario(const fs::path& file) {
   const Reader r(j, file.string());
   r.OnlyKeys({"name", "description", "source", "notes", "plant", "metrics", "horizon", "reference",
               "disturbance", "solver", "sampling", "step_metrics", "tracking_metrics", "sweep"});
+  r.DocumentationStrings();
   sim::Scenario s;
   s.name = r.String("name");
   s.description = r.StringOr("description", "");
@@ -239,6 +247,9 @@ sim::Scenario LoadScenario(const fs::path& file) {
     s.wind.t_on = d.Number("t_on");
     s.wind.t_off = d.Number("t_off");
     s.wind.tau_g = d.Number("tau_g");
+    if (!(s.wind.t_on < s.horizon))
+      throw InvalidInput(fmt::format("{}: t_on = {} s is not inside the {} s horizon (the disturbance would never act)",
+                                     d.where(), s.wind.t_on, s.horizon));
   }
 
   const Reader solver = r.Object("solver");
@@ -332,6 +343,7 @@ control::ParameterSet LoadParameterSet(const fs::path& file) {
   const json j = ReadJson(file);
   const Reader r(j, file.string());
   r.OnlyKeys({"controller", "name", "source", "notes", "parameters"});
+  r.DocumentationStrings();
   const std::string controller = r.String("controller");  // its messages already name the file
   const control::ControllerKind kind = [&] {
     try {
