@@ -135,8 +135,8 @@ int RunCompare(const CompareOptions& o) {
 Run SetupCompare(CLI::App& app) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* sub = app.add_subcommand("compare", "Run several optimizers on one problem with the same budget and seed");
-  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3");
-  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]");
+  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3")->check(NonEmpty());
+  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]")->check(NonEmpty());
   sub->add_option("--optimizers", o->optimizers, "Comma-separated, e.g. rcga,pso,nlopt:crs2,pso+bobyqa")->required();
   sub->add_option("--budget", o->budget, "Evaluations per optimizer (default: Sec. 2.5.3)")
       ->check(IntegerIn(1, kMaxBudget));

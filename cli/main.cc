@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
+#include <new>
 #include <system_error>
 #include <string>
 #include <vector>
@@ -24,6 +25,7 @@ std::string OneLine(std::string s) {
   for (char c : s) {
     if (c == '\n') out += "\\n";
     else if (c == '\r') out += "\\r";
+    else if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) out += fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
     else out += c;
   }
   return out;
@@ -89,6 +91,9 @@ int main(int argc, char** argv) {
   } catch (const nlohmann::json::exception& e) {
     // A JSON value of the wrong type that a reader did not check: still bad input, not a crash.
     fmt::print(stderr, "qtune: error: a JSON input has a value of the wrong type ({})\n", OneLine(e.what()));
+    return 1;
+  } catch (const std::bad_alloc&) {
+    fmt::print(stderr, "qtune: error: out of memory (the inputs ask for more than this machine has)\n");
     return 1;
   } catch (const std::exception& e) {
     fmt::print(stderr, "qtune: internal error: {}\n", OneLine(e.what()));

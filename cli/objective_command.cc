@@ -60,9 +60,9 @@ int RunObjective(const ObjectiveOptions& o) {
 Run SetupObjective(CLI::App& app) {
   auto o = std::make_shared<ObjectiveOptions>();
   CLI::App* sub = app.add_subcommand("objective", "The tuning objective J and its parts for one parameter set");
-  sub->add_option("--controller", o->controller, "Inner controller: pid, lqr, hinf or smc")->required();
-  sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->required();
-  sub->add_option("--scenario", o->scenario, "The objective's scenario (default: data/objective/j.json's, s1-tuning)");
+  sub->add_option("--controller", o->controller, "Inner controller: pid, lqr, hinf or smc")->check(NonEmpty())->required();
+  sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->check(NonEmpty())->required();
+  sub->add_option("--scenario", o->scenario, "The objective's scenario (default: data/objective/j.json's, s1-tuning)")->check(NonEmpty());
   sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2)")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   return [o] { return RunObjective(*o); };

@@ -71,6 +71,7 @@ int RunOptimize(const OptimizeOptions& o) {
   opt::ProgressSink progress(fmt::format("{} on {}", solver->Name(), problem->Name()), options.budget);
   opt::TeeSink sink({csv.get(), o.quiet ? nullptr : &progress});
   const opt::SolveResult r = solver->Solve(*problem, options, &sink);
+  const bool has_best = r.evaluations > 0 && r.best_x.size() == problem->Dimension();
 
   json best = json::object();
   const auto names = problem->ParameterNames();
@@ -88,13 +89,13 @@ int RunOptimize(const OptimizeOptions& o) {
               {"termination", std::string(opt::TerminationName(r.termination))},
               {"message", r.message},
               {"wall_time_s", Number(r.wall_time_s)},
-              {"best_cost", Number(r.best.cost)},
-              {"best_status", std::string(opt::EvalStatusName(r.best.status))},
+              {"best_cost", has_best ? Number(r.best.cost) : json(nullptr)},
+              {"best_status", has_best ? json(std::string(opt::EvalStatusName(r.best.status))) : json(nullptr)},
               {"best_parameters", best},
               {"best_metrics", metrics}};
   if (!o.out.empty()) {
     WriteText(fs::path(o.out) / "summary.json", doc.dump(2) + "\n");
-    if (kind) {
+    if (kind && has_best) {
       control::ParameterSet set;
       set.controller = *kind;
       set.values.assign(r.best_x.data(), r.best_x.data() + r.best_x.size());
@@ -108,10 +109,18 @@ int RunOptimize(const OptimizeOptions& o) {
     fmt::print("{}\n", doc.dump(2));
   } else {
     fmt::print("{} on {}: best J = {} ({}) after {} of {} evaluations, {} iterations, {:.2f} s, {}\n", r.solver,
-               problem->Name(), Cell(doc["best_cost"], 8), doc["best_status"].get<std::string>(), r.evaluations,
+               problem->Name(), Cell(doc["best_cost"], 8), has_best ? doc["best_status"].get<std::string>() : "none",
+               r.evaluations,
                options.budget, r.iterations, r.wall_time_s, doc["termination"].get<std::string>());
     for (const auto& [k, v] : best.items()) fmt::print("  {:<10} {:>14}\n", k, Cell(v, 8));
-    if (!o.out.empty()) fmt::print("written: {}/trace.csv, summary.json{}\n", o.out, kind ? ", best-params.json" : "");
+    if (!o.out.empty())
+      fmt::print("written: {}/trace.csv, summary.json{}\n", o.out, kind && has_best ? ", best-params.json" : "");
+  }
+  // A run that finished no evaluation (a tiny --time-limit) has no result: say so, and fail.
+  if (!has_best) {
+    fmt::print(stderr, "qtune: no evaluation finished (termination {}), so there is no best point\n",
+               doc["termination"].get<std::string>());
+    return 1;
   }
   return 0;
 }
@@ -121,9 +130,9 @@ int RunOptimize(const OptimizeOptions& o) {
 Run SetupOptimize(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* sub = app.add_subcommand("optimize", "Tune a controller configuration (or minimize a test function)");
-  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3");
-  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]");
-  sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->required();
+  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3")->check(NonEmpty());
+  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]")->check(NonEmpty());
+  sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)")
       ->check(IntegerIn(1, kMaxBudget));
   sub->add_option("--seed", o->seed, "Random seed")->capture_default_str()->check(IntegerIn(0, kMaxSeed));

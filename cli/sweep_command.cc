@@ -88,11 +88,11 @@ int RunSweep(const SweepOptions& o) {
 Run SetupSweep(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* sub = app.add_subcommand("sweep", "Run the D3 azimuth sweep of a disturbance moment (Sec. 2.8)");
-  sub->add_option("--controller", o->controller, "Inner controller: pid, lqr, hinf or smc")->required();
-  sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->required();
+  sub->add_option("--controller", o->controller, "Inner controller: pid, lqr, hinf or smc")->check(NonEmpty())->required();
+  sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--azimuth-step", o->azimuth_step, "Azimuth grid step [deg], must divide 360 (default: 15)");
   sub->add_option("--disturbance-scale", o->disturbance_scale, "Factor on the D3 force")->capture_default_str();
-  sub->add_option("--scenario", o->scenario, "d3 or a sweep scenario file")->capture_default_str();
+  sub->add_option("--scenario", o->scenario, "d3 or a sweep scenario file")->check(NonEmpty())->capture_default_str();
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)")->check(NonEmpty());

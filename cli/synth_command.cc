@@ -318,7 +318,7 @@ Run SetupSynth(CLI::App& app) {
       ->required()
       ->check(CLI::IsMember({"care", "lqr", "hinf", "pid"}));
   sub->add_option("--input", o->input, "Matrices as JSON (row-major nested arrays)")->check(NonEmpty());
-  sub->add_option("--params", o->params, "A parameter set: the quadrotor attitude model with its weights");
+  sub->add_option("--params", o->params, "A parameter set: the quadrotor attitude model with its weights")->check(NonEmpty());
   sub->add_option("--plant", o->plant, "Plant parameter file for --params (default: Table 2)")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   return [o] { return RunSynth(*o); };

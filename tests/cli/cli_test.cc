@@ -651,6 +651,31 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   const auto notes = Write("notes.json", d1.dump());
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", notes.string()}), 1,
               {notes.string(), "'notes' must be a string"});
+  json d2 = json::parse(ReadAll(data / "scenarios" / "d2.json"));
+  d2["solver"]["output_interval"] = 1e-9;  // used to loop for days in the recovery-grid check
+  const auto grid = Write("grid.json", d2.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", grid.string()}), 1,
+              {grid.string(), "output_interval"});
+  json pid = json::parse(ReadAll(data / "params" / "pid-pso.json"));
+  pid["name"] = "evil\nname\x1b[2J";
+  const auto evil = Write("evil.json", pid.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", evil.string(), "--scenario", "s1"}), 1,
+              {evil.string(), "control characters"});
+  json plant = json::parse(ReadAll(data / "plant" / "table2.json"));
+  plant["tau_rp_max"] = 99.0;
+  const auto tau = Write("tau.json", plant.dump());
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", "s1", "--plant",
+                   tau.string()}),
+              1, {tau.string(), "tau_rp_max"});
+  ExpectError(Run({"optimize", "--problem", "sphere-999", "--optimizer", "pso", "--population", "1000000"}), 1,
+              {"--population", "1e7"});
+  ExpectError(Run({"objective", "--controller", "pid", "--params", "pid-pso", "--scenario", ""}), 2, {"--scenario"});
+  // A run that finished no evaluation has no best point: exit 1 with a line on stderr, no best-params.json.
+  const Result none = Run({"optimize", "--controller", "pid", "--optimizer", "rcga", "--budget", "60",
+                           "--time-limit", "1e-9", "--quiet", "--out", (dir_ / "none").string()});
+  EXPECT_EQ(none.code, 1) << none.err;
+  EXPECT_NE(none.err.find("no evaluation finished"), std::string::npos) << none.err;
+  EXPECT_FALSE(fs::exists(dir_ / "none" / "best-params.json"));
   json s1 = json::parse(ReadAll(data / "scenarios" / "s1.json"));
   s1["sweep"] = json::object();
   const auto mixed = Write("mixed.json", s1.dump());

@@ -90,6 +90,16 @@ class Reader {
       if (Has(key)) (void)String(key);
     }
   }
+  // A name is printed in table headers and file names: no control characters (a newline or an escape sequence
+  // would reach the terminal).
+  std::string NameOr(const std::string& key, const std::string& fallback) const {
+    const std::string name = StringOr(key, fallback);
+    for (const char c : name) {
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        throw InvalidInput(fmt::format("{}: '{}' must not contain control characters", where_, key));
+    }
+    return name;
+  }
   std::string StringOr(const std::string& key, const std::string& fallback) const {
     return Has(key) ? String(key) : fallback;
   }
@@ -169,6 +179,21 @@ model::QuadrotorParams LoadPlantParams(const fs::path& file) {
   p.u1_max = r.Number("u1_max");
   p.u23_max = r.Number("u23_max");
   p.u4_max = r.Number("u4_max");
+  // tau_rp_max = l u23_max is derived and informational (printed rounded in Table 2): when given it must agree, so
+  // that an edited value is not silently ignored. units, when given, maps keys to unit strings.
+  if (r.Has("tau_rp_max")) {
+    const double tau = r.Number("tau_rp_max");
+    const double derived = p.arm_length * p.u23_max;
+    if (!(std::abs(tau - derived) <= 1e-3 * std::abs(derived) + 5e-4))
+      throw InvalidInput(fmt::format("{}: 'tau_rp_max' = {} disagrees with arm_length * u23_max = {} (it is derived, "
+                                     "not an input)", file.string(), tau, derived));
+  }
+  if (r.Has("units")) {
+    const Reader units = r.Object("units");
+    for (const auto& [key, value] : units.raw().items()) {
+      if (!value.is_string()) throw InvalidInput(fmt::format("{}: units '{}' must be a string", file.string(), key));
+    }
+  }
   try {
     p.Validate();
   } catch (const InvalidInput& e) {
@@ -186,7 +211,8 @@ sim::Scenario LoadScenario(const fs::path& file) {
               "disturbance", "solver", "sampling", "step_metrics", "tracking_metrics", "sweep"});
   r.DocumentationStrings();
   sim::Scenario s;
-  s.name = r.String("name");
+  s.name = r.NameOr("name", "");
+  if (s.name.empty()) throw InvalidInput(fmt::format("{}: 'name' must be a non-empty string", r.where()));
   s.description = r.StringOr("description", "");
   const std::string plant = r.String("plant");
   if (plant == "full") s.plant = sim::PlantKind::kFull;
@@ -360,7 +386,7 @@ control::ParameterSet LoadParameterSet(const fs::path& file) {
     values.emplace_back(key, value.get<double>());
   }
   control::ParameterSet set = control::MakeParameterSet(kind, values, file.string());
-  set.name = r.StringOr("name", file.stem().string());
+  set.name = r.NameOr("name", file.stem().string());
   set.source = r.StringOr("source", file.string());
   return set;
 }

@@ -117,6 +117,9 @@ void SolveOptions::Validate(int dimension) const {
   if (population < 2 || population > 1'000'000)
     throw InvalidInput(fmt::format("--population: must be in [2, 1000000], got {}", population));
   if (threads > 1024) throw InvalidInput(fmt::format("--threads: must be <= 1024, got {}", threads));
+  if (static_cast<double>(population) * dimension > 1e7)
+    throw InvalidInput(fmt::format("--population: {} x {} decision variables exceeds 1e7 numbers per generation",
+                                   population, dimension));
   for (std::size_t i = 0; i < initial_points.size(); ++i) {
     if (initial_points[i].size() != dimension || !initial_points[i].allFinite())
       throw InvalidInput(fmt::format("initial point {}: needs {} finite entries", i, dimension));

@@ -13,6 +13,10 @@ void Scenario::Validate() const {
   RequirePositive(horizon, where + ": horizon");
   solver.Validate();
   RequireNonNegative(sample_spacing, where + ": sample_spacing");
+  // The output interval sets ode45's first step and the D2 recovery grid: the same bound (a tiny one loops for days).
+  if (solver.first_output_interval > 0.0 && !(horizon / solver.first_output_interval <= kMaxSamples))
+    throw InvalidInput(fmt::format("{}: output_interval {} s gives more than {:g} grid points over the {} s horizon",
+                                   where, solver.first_output_interval, kMaxSamples, horizon));
   // A bound on the samples: 1e7 per run is 1 us over 10 s; past it a typo would exhaust memory.
   if (sample_spacing > 0.0 && !(horizon / sample_spacing <= kMaxSamples))
     throw InvalidInput(fmt::format("{}: sample_spacing {} s gives more than {:g} samples over the {} s horizon", where,
@@ -21,6 +25,8 @@ void Scenario::Validate() const {
   RequireFinite(wind.t_on, where + ": disturbance t_on");
   RequireFinite(wind.t_off, where + ": disturbance t_off");
   Require(wind.t_off >= wind.t_on, where, "disturbance t_off must not precede t_on");
+  Require(wind.t_off <= horizon || (wind.force_B.isZero() && metrics != MetricsKind::kSweep), where,
+          "disturbance t_off must lie inside the horizon");
   for (int i = 0; i < 3; ++i) {
     RequireFinite(wind.force_B[i], where + ": disturbance force");
     RequireFinite(wind.r_cp[i], where + ": disturbance r_cp");
