@@ -89,6 +89,11 @@ Eigen::MatrixXd Matrix(const json& j, const std::string& file, const std::string
   if (!m.is_array() || m.empty()) throw bad("must be a non-empty array of rows");
   const std::size_t cols = m[0].is_array() ? m[0].size() : 0;
   if (cols == 0) throw bad("must be an array of non-empty rows (row-major nested arrays)");
+  // The solvers are dense O(n^3) (a 12 x 12 Hamiltonian takes microseconds, n = 3000 minutes): beyond this size
+  // an input is a mistake or a job for a sparse solver.
+  constexpr std::size_t kMaxSize = 1000;
+  if (m.size() > kMaxSize || cols > kMaxSize)
+    throw bad(fmt::format("is {} x {}; at most {} x {} (dense solvers)", m.size(), cols, kMaxSize, kMaxSize));
   Eigen::MatrixXd out(static_cast<Eigen::Index>(m.size()), static_cast<Eigen::Index>(cols));
   for (std::size_t r = 0; r < m.size(); ++r) {
     if (!m[r].is_array() || m[r].size() != cols) throw bad(fmt::format("row {} does not have {} entries", r, cols));

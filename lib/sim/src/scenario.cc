@@ -53,6 +53,11 @@ void Scenario::Validate() const {
       Require(tracking.wind_on - tracking.pre_window >= 0.0 && tracking.wind_off <= horizon, where,
               "the wind window and the pre-window must lie inside the horizon");
       RequirePositive(tracking.hold, where + ": recovery hold");
+      RequirePositive(tracking.pre_window, where + ": pre_window");
+      RequirePositive(tracking.threshold_sigmas, where + ": threshold_sigmas");
+      if (reference.kind == model::Reference::Kind::kHelix)
+        Require(reference.angular_rate > 0.0 && std::isfinite(reference.angular_rate), where,
+                "the helix angular_rate must be > 0");
       break;
     case MetricsKind::kSweep:
       Require(plant == PlantKind::kAttitudeOnly, where, "the sweep needs the attitude-only plant");
@@ -60,6 +65,9 @@ void Scenario::Validate() const {
       RequireFinite(sweep_vertical_force, where + ": vertical_force");
       RequirePositive(azimuth_step_deg, where + ": azimuth_step_deg");
       Require(azimuth_step_deg >= kMinAzimuthStepDeg, where, "azimuth_step_deg must be >= 0.1 (at most 3600 azimuths)");
+      Require(std::abs(360.0 / azimuth_step_deg - std::round(360.0 / azimuth_step_deg)) < 1e-9 &&
+                  azimuth_step_deg <= 180.0,
+              where, "azimuth_step_deg must divide 360 (and be <= 180)");
       RequirePositive(event_excursion_deg, where + ": event excursion");
       RequirePositive(event_rate_rp, where + ": event rate");
       RequirePositive(d3.horizon, where + ": d3 horizon");
@@ -71,7 +79,11 @@ void Scenario::Validate() const {
       RequirePositive(d3.thresholds.rate_limit, where + ": rate limit");
       RequirePositive(d3.thresholds.recovery_excursion_deg, where + ": recovery excursion");
       RequirePositive(d3.thresholds.recovery_rate, where + ": recovery rate");
-      RequireNonNegative(d3.thresholds.saturation_pct, where + ": saturation_pct");
+      Require(d3.thresholds.saturation_pct >= 0.0 && d3.thresholds.saturation_pct <= 100.0, where,
+              "saturation_pct must be in [0, 100]");
+      Require(d3.thresholds.flip_excursion_deg > d3.thresholds.safe_excursion_deg, where,
+              "the flip excursion must exceed the safe excursion");
+      Require(d3.t_off < d3.horizon, where, "the disturbance must end (t_off) before the sweep horizon");
       break;
   }
 }
