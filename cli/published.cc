@@ -1,5 +1,6 @@
 #include "published.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
@@ -22,6 +23,21 @@ json FindRow(const json& table, std::string_view controller, std::string_view se
     if (row.value("controller", "") == controller && row.value("set", "") == set) return row;
   }
   return json();
+}
+
+// Every published value is a number, or null for the paper's dash; the only strings are names. A value of
+// another type would silently drop out of the comparison.
+void RequireNumericLeaves(const json& v, const std::string& key, const std::string& path) {
+  static constexpr std::string_view kNames[] = {"controller", "set", "class", "selected", "improvement_relative_to"};
+  if (v.is_object()) {
+    for (const auto& [k, x] : v.items()) RequireNumericLeaves(x, k, path);
+  } else if (v.is_array()) {
+    for (const auto& x : v) RequireNumericLeaves(x, key, path);
+  } else if (!(v.is_number() || v.is_null())) {
+    const bool name = std::find(std::begin(kNames), std::end(kNames), key) != std::end(kNames);
+    if (!(name && v.is_string()))
+      throw InvalidInput(fmt::format("{}: '{}' must be a number or null, got {}", path, key, v.dump()));
+  }
 }
 
 json WithoutKeys(json row, std::initializer_list<const char*> keys) {
@@ -52,6 +68,7 @@ json ReadPublishedTable(const char* file) {
         (per_set && (!row.contains("set") || !row["set"].is_string())))
       throw InvalidInput(fmt::format("{}: every row needs string 'controller'{} keys", path,
                                      per_set ? " and 'set'" : ""));
+    RequireNumericLeaves(row, "", path);
   }
   return table;
 }
