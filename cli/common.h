@@ -2,8 +2,11 @@
 #pragma once
 
 #include <charconv>
+#include <filesystem>
+#include <initializer_list>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <system_error>
 
 #include <CLI/CLI.hpp>
@@ -46,6 +49,17 @@ inline constexpr long long kMaxSeed = 9'223'372'036'854'775'807;  // the largest
 inline constexpr long long kMaxThreads = 1024;
 inline constexpr long long kMaxPopulation = 1'000'000;
 
+// Before a long run: the files it will write into --out DIR must not already exist as something other than a
+// file (a directory named summary.json would otherwise be found only after the run).
+inline void RequireWritableTargets(const std::string& dir, std::initializer_list<const char*> names) {
+  for (const char* name : names) {
+    const std::filesystem::path p = std::filesystem::path(dir) / name;
+    std::error_code ec;
+    if (std::filesystem::exists(p, ec) && !std::filesystem::is_regular_file(p, ec))
+      throw InvalidInput(fmt::format("--out {}: {} exists and is not a file", dir, p.string()));
+  }
+}
+
 inline Format ParseFormat(const std::string& s) {
   if (s == "table") return Format::kTable;
   if (s == "json") return Format::kJson;
@@ -72,6 +86,27 @@ inline bool IsShippedScenarioName(const std::string& arg) {
 inline sim::Scenario ScenarioFor(const std::string& arg) {
   if (arg.find('/') != std::string::npos || arg.ends_with(".json")) return io::LoadScenario(arg);
   return io::ShippedScenario(arg);
+}
+
+inline std::string_view MetricsKindName(sim::MetricsKind k) {
+  switch (k) {
+    case sim::MetricsKind::kStep: return "step";
+    case sim::MetricsKind::kTracking: return "tracking";
+    case sim::MetricsKind::kSweep: return "sweep";
+  }
+  return "unknown";
+}
+
+// The scenario of --scenario ARG, which must be of one of `kinds`; the message names ARG (a file's path), not
+// the scenario's internal name.
+inline sim::Scenario ScenarioOfKind(const std::string& arg, std::initializer_list<sim::MetricsKind> kinds,
+                                    std::string_view needed) {
+  sim::Scenario s = ScenarioFor(arg);
+  for (const sim::MetricsKind k : kinds) {
+    if (s.metrics == k) return s;
+  }
+  throw InvalidInput(fmt::format("--scenario {}: is a {} scenario; this command needs {}", arg,
+                                 MetricsKindName(s.metrics), needed));
 }
 
 // The plant: Table 2 (data/plant/table2.json) unless --plant names another file of the same format.

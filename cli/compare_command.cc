@@ -75,6 +75,7 @@ int RunCompare(const CompareOptions& o) {
     fs::create_directories(o.out, ec);
     if (ec || !fs::is_directory(o.out))
       throw InvalidInput(fmt::format("--out {}: cannot create the output directory ({})", o.out, ec.message()));
+    RequireWritableTargets(o.out, {"convergence.csv"});
   }
 
   json runs = json::array();

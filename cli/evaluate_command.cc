@@ -25,7 +25,9 @@ struct EvaluateOptions {
 int RunEvaluate(const EvaluateOptions& o) {
   const Format format = ParseFormat(o.format);
   const control::ParameterSet set = ParamsFor(o.controller, o.params);
-  sim::Scenario scenario = ScenarioFor(o.scenario);
+  sim::Scenario scenario =
+      ScenarioOfKind(o.scenario, {sim::MetricsKind::kStep, sim::MetricsKind::kTracking},
+                     "a step or tracking one (a sweep runs with qtune sweep)");
   o.solver.Apply(&scenario);
   const model::QuadrotorParams plant = PlantFor(o.plant);
   if (scenario.metrics == sim::MetricsKind::kSweep) {

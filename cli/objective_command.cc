@@ -23,7 +23,8 @@ int RunObjective(const ObjectiveOptions& o) {
   const Format format = ParseFormat(o.format);
   const control::ParameterSet set = ParamsFor(o.controller, o.params);
   const problems::ObjectiveSettings settings = problems::DefaultObjectiveSettings();
-  const sim::Scenario scenario = ScenarioFor(o.scenario.empty() ? settings.scenario : o.scenario);
+  const sim::Scenario scenario =
+      ScenarioOfKind(o.scenario.empty() ? settings.scenario : o.scenario, {sim::MetricsKind::kStep}, "a step one");
   const model::QuadrotorParams plant = PlantFor(o.plant);
   const opt::Evaluation e =
       problems::EvaluateObjective(plant, set, scenario, settings.weights, settings.failure_penalty);

@@ -66,6 +66,7 @@ int RunOptimize(const OptimizeOptions& o) {
     fs::create_directories(o.out, ec);
     if (ec || !fs::is_directory(o.out))
       throw InvalidInput(fmt::format("--out {}: cannot create the output directory ({})", o.out, ec.message()));
+    RequireWritableTargets(o.out, {"trace.csv", "summary.json", "best-params.json"});
     csv = std::make_unique<opt::CsvTraceSink>(fs::path(o.out) / "trace.csv", problem->ParameterNames());
   }
   opt::ProgressSink progress(fmt::format("{} on {}", solver->Name(), problem->Name()), options.budget);

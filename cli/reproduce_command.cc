@@ -47,6 +47,7 @@ int RunReproduce(const ReproduceOptions& o) {
     fs::create_directories(o.out, ec);
     if (ec || !fs::is_directory(o.out))
       throw InvalidInput(fmt::format("--out {}: cannot create the output directory ({})", o.out, ec.message()));
+    RequireWritableTargets(o.out, {"reproduce.json"});
   }
   const model::QuadrotorParams plant = io::DefaultPlantParams();
   const problems::ObjectiveSettings settings = problems::DefaultObjectiveSettings();

@@ -38,7 +38,8 @@ int RunSweep(const SweepOptions& o) {
     throw InvalidInput(
         fmt::format("--disturbance-scale: must be a finite number >= 0, got {}", o.disturbance_scale));
   const control::ParameterSet set = ParamsFor(o.controller, o.params);
-  sim::Scenario scenario = ScenarioFor(o.scenario);
+  sim::Scenario scenario = ScenarioOfKind(o.scenario, {sim::MetricsKind::kSweep},
+                                          "a sweep one (step and tracking scenarios run with qtune evaluate)");
   o.solver.Apply(&scenario);
   if (scenario.metrics != sim::MetricsKind::kSweep) {
     throw InvalidInput(fmt::format("--scenario {}: not a sweep scenario; run 'qtune evaluate' for it", o.scenario));

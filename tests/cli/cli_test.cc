@@ -670,6 +670,12 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   ExpectError(Run({"optimize", "--problem", "sphere-999", "--optimizer", "pso", "--population", "1000000"}), 1,
               {"--population", "1e7"});
   ExpectError(Run({"objective", "--controller", "pid", "--params", "pid-pso", "--scenario", ""}), 2, {"--scenario"});
+  fs::create_directories(dir_ / "blocked" / "summary.json");  // a directory where a file will go: found before the run
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--out", (dir_ / "blocked").string()}), 1,
+              {"summary.json", "not a file"});
+  ExpectError(Run({"objective", "--controller", "pid", "--params", "pid-pso", "--scenario",
+                   (data / "scenarios" / "d3.json").string()}),
+              1, {"d3.json", "sweep scenario", "a step one"});
   // A run that finished no evaluation has no best point: exit 1 with a line on stderr, no best-params.json.
   const Result none = Run({"optimize", "--controller", "pid", "--optimizer", "rcga", "--budget", "60",
                            "--time-limit", "1e-9", "--quiet", "--out", (dir_ / "none").string()});
