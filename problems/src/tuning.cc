@@ -145,12 +145,12 @@ opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
     return out;
   }
   // One scratch set per thread keeps its capacity, so an evaluation allocates nothing (DESIGN.md: the objective
-  // is a hot path); EvaluateObjective does not re-enter DoEvaluate.
+  // is a hot path); EvaluateObjective does not re-enter DoEvaluate. The values are validated where the cascade
+  // is built (control::ToPid*), once.
   thread_local control::ParameterSet set;
   set.controller = kind_;
   set.values.assign(x.data(), x.data() + x.size());
   set.name = "candidate";
-  control::ValidateParameterValues(kind_, set.values, set.name);
   return EvaluateObjective(plant_, set, scenario_, weights_, failure_penalty_);
 }
 

@@ -104,29 +104,31 @@ double ParameterSet::Get(std::string_view parameter) const {
   return values[static_cast<std::size_t>(it - names.begin())];
 }
 
-PidPidConfig ToPidPid(const ParameterSet& set) {
-  if (set.controller != ControllerKind::kPid)
-    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'pid'", set.name,
-                                   ControllerName(set.controller)));
+// The checks of every To* below: the set is for `kind`, and its values are valid. Formats only on failure (the
+// objective evaluation calls these per candidate).
+namespace {
+void RequireConfiguration(const ParameterSet& set, ControllerKind kind) {
+  if (set.controller != kind)
+    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not '{}'", set.name,
+                                   ControllerName(set.controller), ControllerName(kind)));
   ValidateParameterValues(set.controller, set.values, set.name);
+}
+}  // namespace
+
+PidPidConfig ToPidPid(const ParameterSet& set) {
+  RequireConfiguration(set, ControllerKind::kPid);
   const auto& v = set.values;
   return {{v[0], v[1], v[2], v[3]}, {v[4], v[5], v[6], v[7]}};
 }
 
 PidSmcConfig ToPidSmc(const ParameterSet& set) {
-  if (set.controller != ControllerKind::kSmc)
-    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'smc'", set.name,
-                                   ControllerName(set.controller)));
-  ValidateParameterValues(set.controller, set.values, set.name);
+  RequireConfiguration(set, ControllerKind::kSmc);
   const auto& v = set.values;
   return {{v[0], v[1], v[2], kFixedOuterFilterBandwidth}, {v[3], v[4], v[5]}};
 }
 
 PidLqrConfig ToPidLqr(const ParameterSet& set) {
-  if (set.controller != ControllerKind::kLqr)
-    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'lqr'", set.name,
-                                   ControllerName(set.controller)));
-  ValidateParameterValues(set.controller, set.values, set.name);
+  RequireConfiguration(set, ControllerKind::kLqr);
   const auto& v = set.values;
   PidLqrConfig c;
   c.outer = {v[0], v[1], v[2], kFixedOuterFilterBandwidth};
@@ -136,10 +138,7 @@ PidLqrConfig ToPidLqr(const ParameterSet& set) {
 }
 
 PidHinfConfig ToPidHinf(const ParameterSet& set) {
-  if (set.controller != ControllerKind::kHinf)
-    throw InvalidInput(fmt::format("parameter set {}: is for controller '{}', not 'hinf'", set.name,
-                                   ControllerName(set.controller)));
-  ValidateParameterValues(set.controller, set.values, set.name);
+  RequireConfiguration(set, ControllerKind::kHinf);
   const auto& v = set.values;
   PidHinfConfig c;
   c.outer = {v[0], v[1], v[2], kFixedOuterFilterBandwidth};
