@@ -109,7 +109,7 @@ struct EvalTimes : opt::TraceSink {
 
 const std::vector<opt::Vector>& SmcGeneration() {
   static const std::vector<opt::Vector> points = [] {
-    const opt::Bounds box = problems::Table3Bounds(control::ControllerKind::kSmc);
+    const opt::Bounds box = problems::TuningBounds(sim::FindController("smc"));
     std::mt19937_64 rng(1);
     std::uniform_real_distribution<double> u(0.0, 1.0);
     std::vector<opt::Vector> xs(30, opt::Vector(box.size()));

@@ -2,7 +2,7 @@
 // simulation per controller (rtol 1e-8, the objective's setting), and one D3 sweep.
 #include <benchmark/benchmark.h>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/io/data.h"
 #include "qtune/ode/dormand_prince.h"
 #include "qtune/sim/closed_loop.h"
@@ -24,8 +24,8 @@ model::Reference StepReference() {
 
 struct Fixture {
   model::QuadrotorParams plant = io::DefaultPlantParams();
-  control::PidPidConfig pid = control::ToPidPid(io::ResolveParameterSet("pid-pso"));
-  control::PidSmcConfig smc = control::ToPidSmc(io::ResolveParameterSet("smc-pso"));
+  sim::PidPidConfig pid = sim::ToPidPid(io::ResolveParameterSet("pid-pso"));
+  sim::PidSmcConfig smc = sim::ToPidSmc(io::ResolveParameterSet("smc-pso"));
   control::OuterLoopLimits limits;
   Fixture() { limits.thrust_max = plant.u1_max; }
 

@@ -15,10 +15,11 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "qtune/control/parameter_set.h"
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/opt/solver.h"
+#include "qtune/problems/tuning.h"
+#include "qtune/sim/controller.h"
 #include "qtune/sim/scenario.h"
 
 namespace qtune::cli {
@@ -108,7 +109,7 @@ inline Format ParseFormat(const std::string& s) {
 }
 
 // --params resolved: the library's message names the set, the command line's the option.
-inline control::ParameterSet ResolveParams(const std::string& params_arg) {
+inline sim::ParameterSet ResolveParams(const std::string& params_arg) {
   try {
     return io::ResolveParameterSet(params_arg);
   } catch (const InvalidInput& e) {
@@ -117,15 +118,44 @@ inline control::ParameterSet ResolveParams(const std::string& params_arg) {
 }
 
 // --params resolved and checked against --controller; an empty --controller (not given) is the set's own.
-inline control::ParameterSet ParamsFor(const std::string& controller_name, const std::string& params_arg) {
+inline sim::ParameterSet ParamsFor(const std::string& controller_name, const std::string& params_arg) {
   if (controller_name.empty()) return ResolveParams(params_arg);
-  const control::ControllerKind kind = control::ParseControllerKind(controller_name);
-  control::ParameterSet set = ResolveParams(params_arg);
-  if (set.controller != kind) {
+  const sim::Controller& kind = sim::FindController(controller_name);
+  sim::ParameterSet set = ResolveParams(params_arg);
+  if (set.controller != &kind) {
     throw InvalidInput(fmt::format("--controller {} does not match --params {} (a '{}' parameter set)",
-                                   controller_name, params_arg, control::ControllerName(set.controller)));
+                                   controller_name, params_arg, std::string(set.controller_name())));
   }
   return set;
+}
+
+// The problem of optimize/compare: --controller C (its tuning family, for --objective on --scenario) or --problem
+// NAME (a test function, or a study-style "C:objective[@scenario]" name). `controller` is set for tuning families.
+struct ProblemChoice {
+  std::unique_ptr<opt::Problem> problem;
+  const sim::Controller* controller = nullptr;
+};
+inline ProblemChoice ProblemFor(std::string_view command, const std::string& controller, const std::string& problem,
+                                const std::string& objective, const std::string& scenario) {
+  if (controller.empty() == problem.empty())
+    throw InvalidInput(fmt::format("qtune {}: give exactly one of --controller C or --problem NAME", command));
+  ProblemChoice c;
+  if (!controller.empty()) {
+    c.controller = &sim::FindController(controller);
+    try {
+      c.problem = problems::MakeTuningProblem(controller, objective.empty() ? "j" : objective, scenario);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(fmt::format("--objective/--scenario: {}", e.what()));
+    }
+    return c;
+  }
+  if (!objective.empty() || !scenario.empty())
+    throw InvalidInput(fmt::format("qtune {}: --objective and --scenario apply to --controller (a tuning family), "
+                                   "not to --problem", command));
+  c.problem = problems::MakeProblem(problem);
+  if (const auto* tuning = dynamic_cast<const problems::TuningProblem*>(c.problem.get()))
+    c.controller = &tuning->controller();
+  return c;
 }
 
 // Whether `arg` names a shipped scenario (not a file).
@@ -134,10 +164,7 @@ inline bool IsShippedScenarioName(const std::string& arg) {
 }
 
 // A shipped scenario name, or a path to a scenario file.
-inline sim::Scenario ScenarioFor(const std::string& arg) {
-  if (arg.find('/') != std::string::npos || arg.ends_with(".json")) return io::LoadScenario(arg);
-  return io::ShippedScenario(arg);
-}
+inline sim::Scenario ScenarioFor(const std::string& arg) { return io::ResolveScenario(arg); }
 
 inline std::string_view MetricsKindName(sim::MetricsKind k) {
   switch (k) {

@@ -1,4 +1,4 @@
-// qtune compare --controller C | --problem NAME --optimizers rcga,pso,nlopt:crs2,pso+bobyqa,... [--budget N]
+// qtune compare --controller C [--objective J|FILE] [--scenario S] | --problem NAME --optimizers rcga,pso,nlopt:crs2,pso+bobyqa,... [--budget N]
 //               [--seed S] [--threads T] [--out DIR] [--format table|json] [--quiet]
 // Runs every optimizer on the same problem with the same budget and seed: a side-by-side table (best J,
 // evaluations used, wall time, termination) on stdout, and with --out the convergence data (best J against
@@ -22,7 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareOptions {
-  std::string controller, problem, optimizers, out, format = "table";
+  std::string controller, problem, objective, scenario, optimizers, out, format = "table";
   std::optional<long> budget;
   long seed = 1;
   int threads = 1;
@@ -56,18 +56,16 @@ std::vector<std::string> SplitList(const std::string& s) {
 
 int RunCompare(const CompareOptions& o) {
   const Format format = ParseFormat(o.format);
-  if (o.controller.empty() == o.problem.empty())
-    throw InvalidInput("qtune compare: give exactly one of --controller C or --problem NAME");
-  std::optional<control::ControllerKind> kind;
-  if (!o.controller.empty()) kind = control::ParseControllerKind(o.controller);
+  const ProblemChoice choice = ProblemFor("compare", o.controller, o.problem, o.objective, o.scenario);
+  const sim::Controller* kind = choice.controller;
+  const auto& problem = choice.problem;
   const auto names = SplitList(o.optimizers);
   std::vector<std::unique_ptr<opt::Solver>> solvers;
   for (const auto& n : names) solvers.push_back(solvers::MakeSolver(n));  // all names checked before any run
-  const auto problem = problems::MakeProblem(kind ? std::string(control::ControllerName(*kind)) : o.problem);
   opt::SolveOptions options;
   if (o.budget && *o.budget <= 0) throw InvalidInput(fmt::format("--budget: must be >= 1, got {}", *o.budget));
   if (o.seed < 0) throw InvalidInput(fmt::format("--seed: must be >= 0, got {}", o.seed));
-  options.budget = o.budget.value_or(kind ? problems::PaperBudget(*kind) : 600);
+  options.budget = o.budget.value_or(kind ? kind->Info().paper_budget : 600);
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
   options.population = o.population;
@@ -153,8 +151,14 @@ int RunCompare(const CompareOptions& o) {
 Run SetupCompare(CLI::App& app) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* sub = app.add_subcommand("compare", "Run several optimizers on one problem with the same budget and seed");
-  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3")->check(NonEmpty());
-  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]")->check(NonEmpty());
+  sub->add_option("--controller", o->controller, "A controller (qtune list): tune its family")->check(NonEmpty());
+  sub->add_option("--objective", o->objective, "Objective: a shipped name (j, d2-rmse, ...: qtune list) or a file (default j)")
+      ->check(NonEmpty());
+  sub->add_option("--scenario", o->scenario, "Scenario to tune on (default: the objective's own; a name or a file)")
+      ->check(NonEmpty());
+  sub->add_option("--problem", o->problem,
+                  "Instead of --controller: a test function sphere|rosenbrock|rastrigin|ackley[-N], or C:OBJECTIVE[@SCENARIO]")
+      ->check(NonEmpty());
   sub->add_option("--optimizers", o->optimizers, "Comma-separated, e.g. rcga,pso,nlopt:crs2,pso+bobyqa")->required();
   sub->add_option("--budget", o->budget, "Evaluations per optimizer (default: Sec. 2.5.3)")
       ->check(IntegerIn(1, kMaxBudget));

@@ -35,7 +35,7 @@ int RunEnvelope(EnvelopeCliOptions o) {
                                                      {"at scale", "--at-scale"},
                                                      {"azimuth step", "--azimuth-step"},
                                                      {"threads", "--threads"}});
-  const control::ParameterSet set = ParamsFor(o.controller, o.params);
+  const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   const sim::Scenario scenario = ScenarioOfKind(o.scenario, {sim::MetricsKind::kSweep}, "a sweep scenario (d3)");
   const model::QuadrotorParams plant = PlantFor(o.plant);
   if (!o.quiet)
@@ -44,7 +44,7 @@ int RunEnvelope(EnvelopeCliOptions o) {
     };
   const sim::EnvelopeResult r = sim::EvaluateEnvelope(plant, set, scenario, o.envelope);
 
-  json doc = {{"controller", std::string(control::ControllerName(set.controller))},
+  json doc = {{"controller", std::string(set.controller_name())},
               {"parameters", set.name},
               {"scenario", scenario.name},
               {"azimuth_step_deg", o.envelope.azimuth_step_deg},

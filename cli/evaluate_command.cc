@@ -30,7 +30,7 @@ int RunEvaluate(const EvaluateOptions& o) {
     throw InvalidInput("--output-interval: needs --trajectory FILE (it sets that file's time grid)");
   if (o.output_interval && !(std::isfinite(*o.output_interval) && *o.output_interval > 0.0))
     throw InvalidInput(fmt::format("--output-interval: must be a positive number of seconds, got {}", *o.output_interval));
-  const control::ParameterSet set = ParamsFor(o.controller, o.params);
+  const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   sim::Scenario scenario =
       ScenarioOfKind(o.scenario, {sim::MetricsKind::kStep, sim::MetricsKind::kTracking},
                      "a step or tracking one (a sweep runs with qtune sweep)");
@@ -46,7 +46,7 @@ int RunEvaluate(const EvaluateOptions& o) {
   } else {
     result = ToJson(sim::EvaluateTracking(plant, set, scenario, &trajectory));
   }
-  json doc = {{"scenario", scenario.name}, {"controller", std::string(control::ControllerName(set.controller))},
+  json doc = {{"scenario", scenario.name}, {"controller", std::string(set.controller_name())},
               {"parameters", set.name}};
   doc.update(result);
   // The paper's values apply to its own protocol only: the shipped scenario, the Table 2 plant, Table 4 settings.

@@ -1,5 +1,5 @@
-// qtune optimize --controller pid|lqr|hinf|smc --optimizer rcga|pso|... [--budget N] [--seed S] [--threads T]
-//                [--population P] [--out DIR] [--quiet]
+// qtune optimize --controller C [--objective J|FILE] [--scenario S] --optimizer rcga|pso|... [--budget N] [--seed S]
+//                [--threads T] [--population P] [--out DIR] [--quiet]
 // qtune optimize --problem sphere-4 --optimizer pso ...   (a test function instead of a tuning family)
 // Progress on stderr, a result table on stdout; with --out: trace.csv (one row per evaluation, flushed as it
 // goes), summary.json (the run) and best-params.json (a parameter file `qtune evaluate` accepts).
@@ -23,6 +23,8 @@ namespace fs = std::filesystem;
 struct OptimizeOptions {
   std::string controller;
   std::string problem;
+  std::string objective;
+  std::string scenario;
   std::string optimizer;
   std::optional<long> budget;
   long seed = 1;
@@ -43,15 +45,13 @@ void WriteText(const fs::path& file, const std::string& text) {
 
 int RunOptimize(const OptimizeOptions& o) {
   const Format format = ParseFormat(o.format);
-  if (o.controller.empty() == o.problem.empty())
-    throw InvalidInput("qtune optimize: give exactly one of --controller C or --problem NAME");
-  std::optional<control::ControllerKind> kind;
-  if (!o.controller.empty()) kind = control::ParseControllerKind(o.controller);
+  const ProblemChoice choice = ProblemFor("optimize", o.controller, o.problem, o.objective, o.scenario);
+  const sim::Controller* kind = choice.controller;
+  const auto& problem = choice.problem;
   const auto solver = solvers::MakeSolver(o.optimizer);
-  const auto problem = problems::MakeProblem(kind ? std::string(control::ControllerName(*kind)) : o.problem);
 
   opt::SolveOptions options;
-  options.budget = o.budget.value_or(kind ? problems::PaperBudget(*kind) : 600);
+  options.budget = o.budget.value_or(kind ? kind->Info().paper_budget : 600);
   if (o.budget && *o.budget <= 0) throw InvalidInput(fmt::format("--budget: must be >= 1, got {}", *o.budget));
   if (o.seed < 0) throw InvalidInput(fmt::format("--seed: must be >= 0, got {}", o.seed));
   options.seed = static_cast<std::uint64_t>(o.seed);
@@ -97,19 +97,19 @@ int RunOptimize(const OptimizeOptions& o) {
   if (!o.out.empty()) {
     WriteText(fs::path(o.out) / "summary.json", doc.dump(2) + "\n");
     if (kind && has_best) {
-      control::ParameterSet set;
-      set.controller = *kind;
+      sim::ParameterSet set;
+      set.controller = kind;
       set.values.assign(r.best_x.data(), r.best_x.data() + r.best_x.size());
-      set.name = fmt::format("{}-{}-seed{}", control::ControllerName(*kind), r.solver, options.seed);
-      set.source = fmt::format("qtune optimize --controller {} --optimizer {} --budget {} --seed {}",
-                               control::ControllerName(*kind), o.optimizer, options.budget, options.seed);
+      set.name = fmt::format("{}-{}-seed{}", kind->Info().name, r.solver, options.seed);
+      set.source = fmt::format("qtune optimize --controller {} --optimizer {} --budget {} --seed {} (problem {})",
+                               kind->Info().name, o.optimizer, options.budget, options.seed, problem->Name());
       io::SaveParameterSet(set, fs::path(o.out) / "best-params.json");
     }
   }
   if (format == Format::kJson) {
     fmt::print("{}\n", doc.dump(2));
   } else {
-    fmt::print("{} on {}: best J = {} ({}) after {} of {} evaluations, {} iterations, {:.2f} s, {}\n", r.solver,
+    fmt::print("{} on {}: best cost = {} ({}) after {} of {} evaluations, {} iterations, {:.2f} s, {}\n", r.solver,
                problem->Name(), Cell(doc["best_cost"], 8), has_best ? doc["best_status"].get<std::string>() : "none",
                r.evaluations,
                options.budget, r.iterations, r.wall_time_s, doc["termination"].get<std::string>());
@@ -131,8 +131,14 @@ int RunOptimize(const OptimizeOptions& o) {
 Run SetupOptimize(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* sub = app.add_subcommand("optimize", "Tune a controller configuration (or minimize a test function)");
-  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc: the tuning family of Table 3")->check(NonEmpty());
-  sub->add_option("--problem", o->problem, "A test function instead: sphere|rosenbrock|rastrigin|ackley[-N]")->check(NonEmpty());
+  sub->add_option("--controller", o->controller, "A controller (qtune list): tune its family")->check(NonEmpty());
+  sub->add_option("--objective", o->objective, "Objective: a shipped name (j, d2-rmse, ...: qtune list) or a file (default j)")
+      ->check(NonEmpty());
+  sub->add_option("--scenario", o->scenario, "Scenario to tune on (default: the objective's own; a name or a file)")
+      ->check(NonEmpty());
+  sub->add_option("--problem", o->problem,
+                  "Instead of --controller: a test function sphere|rosenbrock|rastrigin|ackley[-N], or C:OBJECTIVE[@SCENARIO]")
+      ->check(NonEmpty());
   sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)")
       ->check(IntegerIn(1, kMaxBudget));

@@ -67,7 +67,7 @@ json ReadPublishedTable(const char* file) {
   return table;
 }
 
-std::optional<json> PublishedResults(std::string_view scenario, const control::ParameterSet& set) {
+std::optional<json> PublishedResults(std::string_view scenario, const sim::ParameterSet& set) {
   // Which published set has exactly these values?
   std::string published;
   for (const auto& name : io::PublishedSetNames()) {
@@ -82,7 +82,7 @@ std::optional<json> PublishedResults(std::string_view scenario, const control::P
     }
   }
   if (published.empty()) return std::nullopt;
-  const std::string controller(control::ControllerName(set.controller));
+  const std::string controller(set.controller_name());
   const std::string which = published.substr(published.find('-') + 1);
 
   json out;

@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 
 namespace qtune::cli {
 
 // Published values for `scenario` (s1, d1, d2, d3) and a parameter set, or nullopt when the set is not one of the
 // published sets (recognized by its values, not its name) or the paper has no such row.
-std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const control::ParameterSet& set);
+std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const sim::ParameterSet& set);
 
 // One table of data/published/ (e.g. "table9_d2.json"): an object whose "rows" is an array of objects with a
 // string "controller" (and "set", except Table 6, whose sets are columns). A missing,

@@ -67,10 +67,17 @@ int RunReproduce(const ReproduceOptions& o) {
   // Table 6: the 8 tuning runs, as a study on the study runner (lib/study): 4 families x {rcga, pso} x one
   // seed, budget-matched (Sec. 2.5.3). With --out the study is DIR/study (qtune study report/export read it, and
   // an interrupted reproduce resumes there); without, it lives in a temporary directory.
-  const std::string spec_text = fmt::format(
-      R"({{"name": "reproduce", "problems": ["pid", "lqr", {{"problem": "hinf", "budget": 300}}, "smc"],
-  "optimizers": ["rcga", "pso"], "seeds": [{}], "budget": 600, "population": 30}})",
-      o.seed);
+  // The paper's configurations, in the registry's (the paper's) order, each with its Sec. 2.5.3 budget.
+  std::vector<std::string> paper_families;
+  json problem_entries = json::array();
+  for (const sim::Controller* c : sim::Controllers()) {
+    if (!c->Info().in_paper) continue;
+    paper_families.push_back(c->Info().name);
+    problem_entries.push_back({{"problem", c->Info().name}, {"budget", c->Info().paper_budget}});
+  }
+  const std::string spec_text =
+      json{{"name", "reproduce"}, {"problems", problem_entries}, {"optimizers", {"rcga", "pso"}},
+           {"seeds", {o.seed}}, {"budget", 600}, {"population", 30}}.dump();
   const study::PreparedStudy prepared(study::ParseStudySpec(spec_text, "qtune reproduce"), QtuneCatalog());
   const bool temporary = o.out.empty();
   const fs::path study_dir =
@@ -101,9 +108,7 @@ int RunReproduce(const ReproduceOptions& o) {
                                                  study_dir.string()));
     runs = store->LoadRuns(true);
   }
-  for (auto kind : {control::ControllerKind::kPid, control::ControllerKind::kLqr, control::ControllerKind::kHinf,
-                    control::ControllerKind::kSmc}) {
-    const std::string c(control::ControllerName(kind));
+  for (const std::string& c : paper_families) {
     json fam;
     auto j_of = [&](const std::string& name) {
       return Number(problems::EvaluateObjective(plant, io::ResolveParameterSet(name), tuning, settings.weights,
@@ -147,18 +152,18 @@ int RunReproduce(const ReproduceOptions& o) {
   }
 
   // Tables 7-10 with the selected sets.
-  for (const std::string c : {"pid", "lqr", "hinf", "smc"}) {  // the paper's row order
+  for (const std::string& c : paper_families) {  // the paper's row order
     json& fam = families[c];
-    control::ParameterSet set;
-    set.controller = control::ParseControllerKind(c);
+    sim::ParameterSet set;
+    set.controller = &sim::FindController(c);
     set.values = fam["selected_values"].get<std::vector<double>>();
     set.name = fmt::format("{}-{}-seed{}", c, fam["selected"].get<std::string>(), o.seed);
     set.source = "qtune reproduce";
     if (!o.out.empty()) io::SaveParameterSet(set, fs::path(o.out) / (set.name + ".json"));
     // The selected set and, for comparison, the published PSO set of the same family.
-    const control::ParameterSet published = io::ResolveParameterSet(c + "-pso");
-    for (const auto& [prefix, s] : {std::pair<std::string, const control::ParameterSet*>{"", &set},
-                                    std::pair<std::string, const control::ParameterSet*>{"published_", &published}}) {
+    const sim::ParameterSet published = io::ResolveParameterSet(c + "-pso");
+    for (const auto& [prefix, s] : {std::pair<std::string, const sim::ParameterSet*>{"", &set},
+                                    std::pair<std::string, const sim::ParameterSet*>{"published_", &published}}) {
       fam[prefix + "s1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("s1")));
       fam[prefix + "d1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("d1")));
       fam[prefix + "d2"] = ToJson(sim::EvaluateTracking(plant, *s, io::ShippedScenario("d2")));
@@ -173,7 +178,7 @@ int RunReproduce(const ReproduceOptions& o) {
   fmt::print("Table 6: objective J (qtune's runs, seed {}; paper in parentheses)\n", o.seed);
   fmt::print("{:<6} {:>22} {:>22} {:>22} {:>10} {:>18}\n", "", "baseline J", "RCGA (GA) best J", "PSO best J",
              "selected", "published PSO set J");
-  for (const std::string c : {"pid", "lqr", "hinf", "smc"}) {
+  for (const std::string& c : paper_families) {
       const json& fam = families[c];
     const json p = [&] {
       if (table6.is_object())
@@ -193,7 +198,7 @@ int RunReproduce(const ReproduceOptions& o) {
     const char* cols[] = {"rise_time", "settling_time", "overshoot_pct", "iae", "itae"};
     for (const char* k : cols) fmt::print(" {:>20}", std::string("pos ") + k);
     fmt::print("\n");
-    for (const std::string c : {"pid", "lqr", "hinf", "smc"}) {
+    for (const std::string& c : paper_families) {
       const json& fam = families[c];
       const json paper = PaperRow(table, c, "pso");
       for (const std::string prefix : {"", "published_"}) {
@@ -210,7 +215,7 @@ int RunReproduce(const ReproduceOptions& o) {
   const char* d2cols[] = {"rmse", "mae", "iae", "ise", "recovery_time_output_grid", "effort_normalized"};
   for (const char* k : d2cols) fmt::print(" {:>22}", k);
   fmt::print("\n");
-  for (const std::string c : {"pid", "lqr", "hinf", "smc"}) {
+  for (const std::string& c : paper_families) {
       const json& fam = families[c];
     const json paper = PaperRow(t9, c, "pso");
     for (const std::string prefix : {"", "published_"}) {
@@ -227,7 +232,7 @@ int RunReproduce(const ReproduceOptions& o) {
   const char* d3cols[] = {"coverage_pct", "worst_tilt_deg", "worst_excursion_deg", "max_saturation_pct", "r_max"};
   for (const char* k : d3cols) fmt::print(" {:>22}", k);
   fmt::print("\n");
-  for (const std::string c : {"pid", "lqr", "hinf", "smc"}) {
+  for (const std::string& c : paper_families) {
       const json& fam = families[c];
     const json paper = PaperRow(t10, c, "pso");
     for (const std::string prefix : {"", "published_"}) {

@@ -1,10 +1,11 @@
-// The catalog of qtune's own problems and optimizers, for lib/study: the names `qtune optimize` accepts.
+// The catalog of qtune's own problems and optimizers, for lib/study: the names `qtune optimize` accepts
+// (problems::MakeProblem: "pid", "so3:d2-rmse", "sphere-4", ...; solvers::MakeSolver).
 #pragma once
 
 #include <string_view>
 
-#include "qtune/control/parameter_set.h"
 #include "qtune/problems/tuning.h"
+#include "qtune/sim/controller.h"
 #include "qtune/solvers/registry.h"
 #include "qtune/study/study.h"
 
@@ -14,12 +15,11 @@ inline study::Catalog QtuneCatalog() {
   study::Catalog c;
   c.make_problem = [](std::string_view name) { return problems::MakeProblem(name); };
   c.make_solver = [](std::string_view name) { return solvers::MakeSolver(name); };
-  // Sec. 2.5.3: 600 evaluations, 300 for H-infinity; test functions 600 as `qtune optimize`.
+  // A tuning family's budget is its controller's (Sec. 2.5.3: 600 evaluations, 300 for H-infinity), whatever the
+  // objective; test functions 600 as `qtune optimize`.
   c.default_budget = [](std::string_view name) -> long {
-    for (auto kind : {control::ControllerKind::kPid, control::ControllerKind::kLqr, control::ControllerKind::kHinf,
-                      control::ControllerKind::kSmc})
-      if (name == control::ControllerName(kind)) return problems::PaperBudget(kind);
-    return 600;
+    const sim::Controller* controller = sim::LookupController(name.substr(0, name.find(':')));
+    return controller ? controller->Info().paper_budget : 600;
   };
   return c;
 }

@@ -37,7 +37,7 @@ int RunSweep(const SweepOptions& o) {
   if (!(std::isfinite(o.disturbance_scale) && o.disturbance_scale >= 0.0))
     throw InvalidInput(
         fmt::format("--disturbance-scale: must be a finite number >= 0, got {}", o.disturbance_scale));
-  const control::ParameterSet set = ParamsFor(o.controller, o.params);
+  const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   sim::Scenario scenario = ScenarioOfKind(o.scenario, {sim::MetricsKind::kSweep},
                                           "a sweep one (step and tracking scenarios run with qtune evaluate)");
   o.solver.Apply(&scenario);
@@ -51,7 +51,7 @@ int RunSweep(const SweepOptions& o) {
   };
   const sim::SweepEvaluation e = sim::EvaluateSweep(plant, set, scenario, step, o.disturbance_scale, progress);
   json doc = {{"scenario", scenario.name},
-              {"controller", std::string(control::ControllerName(set.controller))},
+              {"controller", std::string(set.controller_name())},
               {"parameters", set.name},
               {"azimuth_step_deg", step},
               {"disturbance_scale", o.disturbance_scale}};

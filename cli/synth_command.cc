@@ -227,20 +227,20 @@ json SynthHinf(const json& in, const std::string& file) {
 }
 
 json SynthForParams(const SynthOptions& o) {
-  const control::ParameterSet set = ResolveParams(o.params);
+  const sim::ParameterSet set = ResolveParams(o.params);
   const model::QuadrotorParams plant = PlantFor(o.plant);
   const control::AttitudeModel m = control::HoverAttitudeModel(plant);
   json doc;
   doc["parameters"] = set.name;
-  doc["controller"] = std::string(control::ControllerName(set.controller));
+  doc["controller"] = std::string(set.controller_name());
   doc["controllability_rank"] = control::ControllabilityRank(m.A, m.B);
   const std::string want = o.problem;
   if (doc["controller"] != want) {
     throw InvalidInput(fmt::format("qtune synth {} --params {}: a '{}' parameter set", want, o.params,
                                    doc["controller"].get<std::string>()));
   }
-  if (set.controller == control::ControllerKind::kPid) {
-    const auto channels = control::PidRouthHurwitz(plant, control::ToPidPid(set).inner);
+  if (set.controller_name() == "pid") {
+    const auto channels = control::PidRouthHurwitz(plant, sim::ToPidPid(set).inner);
     const char* names[] = {"phi", "theta", "psi"};
     json rh = json::object();
     for (int i = 0; i < 3; ++i) {
@@ -253,17 +253,18 @@ json SynthForParams(const SynthOptions& o) {
     return doc;
   }
   control::AttitudeGain gain;
-  if (set.controller == control::ControllerKind::kLqr) {
-    const auto cfg = control::ToPidLqr(set);
+  if (set.controller_name() == "lqr") {
+    const auto cfg = sim::ToPidLqr(set);
     gain = control::SynthesizeLqrGain(plant, cfg.q, cfg.r);
-  } else if (set.controller == control::ControllerKind::kHinf) {
-    const auto cfg = control::ToPidHinf(set);
+  } else if (set.controller_name() == "hinf") {
+    const auto cfg = sim::ToPidHinf(set);
     gain = control::SynthesizeHinfGain(plant, cfg.wa, cfg.wr, cfg.wu);
     doc["gamma_opt"] = Number(gain.gamma_opt);
     doc["gamma"] = Number(gain.gamma);
     doc["closed_loop_norm"] = Number(gain.closed_loop_norm);
   } else {
-    throw InvalidInput(fmt::format("qtune synth --params {}: an SMC set has no synthesis step", o.params));
+    throw InvalidInput(fmt::format("qtune synth --params {}: a '{}' set has no synthesis step", o.params,
+                                   set.controller_name()));
   }
   doc["status"] = gain.status;
   doc["K"] = ToJson(Eigen::MatrixXd(gain.K));

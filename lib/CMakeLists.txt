@@ -27,6 +27,9 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(LAPACKE REQUIRED IMPORTED_TARGET lapacke)
 qtune_module(control DEPS qtune::model PRIVATE_DEPS PkgConfig::LAPACKE)
 qtune_module(sim   DEPS qtune::ode qtune::control qtune::model)
+# The shipped controller plug-ins, one file each (lib/sim/src/controllers/registry.cc lists them).
+file(GLOB controller_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/sim/src/controllers/*.cc")
+target_sources(qtune_sim PRIVATE ${controller_sources})
 find_package(Threads REQUIRED)
 qtune_module(opt   DEPS qtune::core Threads::Threads)
 # Rank tests and descriptive statistics of studies; Boost.Math's distributions (header-only).

@@ -1,7 +1,7 @@
 # Command-line tests: run the qtune executable and check exit codes and messages.
 add_executable(qtune_test_cli cli_test.cc)
 target_link_libraries(qtune_test_cli PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
-                      qtune_build_flags)
+                      qtune::problems qtune_build_flags)  # problems: the metric names objectives may use
 target_compile_definitions(qtune_test_cli PRIVATE
   QTUNE_EXE="$<TARGET_FILE:qtune>"
   QTUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"

@@ -3,6 +3,8 @@
 // nothing on stdout.
 #include <gtest/gtest.h>
 
+#include "qtune/problems/objective.h"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -138,14 +140,17 @@ TEST_F(Cli, ListShowsControllersScenariosAndPublishedSets) {
   const Result r = Run({"list"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.err, "");
-  for (const char* s : {"controllers", "scenarios", "published parameter sets", "pid", "lqr", "hinf", "smc",
-                        "kp_o ki_o kd_o nf_o kp_a ki_a kd_a nf_a", "kp_o ki_o kd_o beta k_smc eps", "s1", "d1", "d2",
-                        "d3", "pid-baseline", "pid-ga", "pid-pso", "smc-baseline", "smc-ga", "smc-pso", "lqr-pso",
-                        "hinf-pso", "Table A4"}) {
+  for (const char* s : {"controllers", "objectives", "scenarios", "published parameter sets", "pid-pid", "pid-lqr",
+                        "pid-hinf", "pid-smc", "pid-so3", "s1", "d1", "d2", "d3", "pid-baseline", "pid-ga", "pid-pso",
+                        "smc-baseline", "smc-ga", "smc-pso", "lqr-pso", "hinf-pso", "so3-baseline", "Table A4",
+                        "d2-rmse", "d3-worst-tilt"}) {
     EXPECT_NE(r.out.find(s), std::string::npos) << "'" << s << "' not listed";
   }
-  EXPECT_NE(r.out.find("q_phi q_theta q_psi"), std::string::npos);
-  EXPECT_NE(r.out.find("wa_phi wa_theta wa_psi"), std::string::npos);
+  // Every parameter of every controller, with its Table 3 box and unit.
+  for (const char* s : {"k_smc     [100, 900] 1/s^2", "nf_a      [10, 300] 1/s", "wa_phi    [1, 400]",
+                        "r_4       [0.01, 2]", "kr_rp     [1, 900] 1/s^2", "ki_o      [0.1, 20] 1/s^3 (may be 0)"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << "'" << s << "' not listed";
+  }
 }
 
 TEST_F(Cli, HelpAndVersionExitZero) {
@@ -675,7 +680,7 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
               {"summary.json", "not a file"});
   ExpectError(Run({"objective", "--controller", "pid", "--params", "pid-pso", "--scenario",
                    (data / "scenarios" / "d3.json").string()}),
-              1, {"d3.json", "sweep scenario", "a step one"});
+              1, {"d3.json", "J is defined on step scenarios", "not on d3 (sweep)"});
   // A run that finished no evaluation has no best point: exit 1 with a line on stderr, no best-params.json.
   const Result none = Run({"optimize", "--controller", "pid", "--optimizer", "rcga", "--budget", "60",
                            "--time-limit", "1e-9", "--quiet", "--out", (dir_ / "none").string()});
@@ -844,6 +849,75 @@ TEST_F(Cli, OptimizeWritesTraceSummaryAndParameters) {
   const Result e = Run({"evaluate", "--controller", "smc", "--params", (out / "best-params.json").string(),
                         "--scenario", "s1"});
   EXPECT_EQ(e.code, 0) << e.err;
+}
+
+// The first real user's task: tune PID-PID for the D2 helix RMSE from the command line, compare optimizers on
+// it, and score the result with the same objective.
+TEST_F(Cli, OptimizeAndCompareOnAnyScenarioWithAnObjective) {
+  const fs::path out = dir_ / "d2";
+  const Result r = Run({"optimize", "--controller", "pid", "--objective", "d2-rmse", "--optimizer", "pso",
+                        "--budget", "12", "--population", "6", "--threads", "2", "--out", out.string(), "--format",
+                        "json", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["problem"], "pid-pid:d2-rmse");
+  EXPECT_EQ(j["evaluations"], 12);
+  ASSERT_TRUE(j["best_metrics"].contains("rmse"));
+  EXPECT_EQ(j["best_cost"], j["best_metrics"]["rmse"]);
+  // The best set scored by `objective` with the same objective gives the same value, as `total`.
+  const Result o = Run({"objective", "--params", (out / "best-params.json").string(), "--objective", "d2-rmse",
+                        "--format", "json"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const json oj = json::parse(o.out);
+  EXPECT_EQ(oj["objective"]["total"], j["best_cost"]);
+  EXPECT_EQ(oj["scenario"], "d2");
+  // ... and `evaluate` on D2 reports that RMSE.
+  const Result e = Run({"evaluate", "--params", (out / "best-params.json").string(), "--scenario", "d2", "--format",
+                        "json"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_EQ(json::parse(e.out)["rmse"], j["best_cost"]);
+  // compare on a different scenario than the objective's own: J on D1.
+  const Result c = Run({"compare", "--controller", "so3", "--scenario", "d1", "--optimizers", "pso,rcga", "--budget",
+                        "6", "--population", "3", "--format", "json", "--quiet"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_NE(c.out.find("pid-so3:j@d1"), std::string::npos) << c.out;
+  // Misuse: J on a tracking scenario, a metric of another kind, --objective with a test function.
+  ExpectError(Run({"optimize", "--controller", "pid", "--scenario", "d2", "--optimizer", "pso"}), 1,
+              {"--objective/--scenario", "J is defined on step scenarios"});
+  ExpectError(Run({"optimize", "--controller", "pid", "--objective", "d2-rmse", "--scenario", "d3", "--optimizer",
+                   "pso"}), 1, {"reports no metric 'rmse'"});
+  ExpectError(Run({"optimize", "--problem", "sphere-2", "--objective", "j", "--optimizer", "pso"}), 1,
+              {"apply to --controller"});
+  ExpectError(Run({"objective", "--params", "pid-pso", "--objective", "nope"}), 1, {"--objective", "'nope'"});
+}
+
+// An objective's metric names are the paths of evaluate's and sweep's JSON output: every one of them is there.
+TEST_F(Cli, EveryObjectiveMetricIsAPathOfTheReportedJson) {
+  for (const auto& [kind, command, scenario] :
+       {std::tuple{qtune::sim::MetricsKind::kStep, "evaluate", "s1"},
+        std::tuple{qtune::sim::MetricsKind::kTracking, "evaluate", "d2"},
+        std::tuple{qtune::sim::MetricsKind::kSweep, "sweep", "d3"}}) {
+    const Result r = Run({command, "--params", "lqr-pso", "--scenario", scenario, "--format", "json"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    const json doc = json::parse(r.out);
+    for (const std::string& name : qtune::problems::MetricNames(kind)) {
+      std::string pointer = "/" + name;
+      for (char& c : pointer) if (c == '.') c = '/';
+      EXPECT_TRUE(doc.contains(json::json_pointer(pointer))) << scenario << ": " << name;
+    }
+  }
+}
+
+TEST_F(Cli, ObjectiveReportsWeightedSumsAsTotal) {
+  const Result r = Run({"objective", "--params", "so3-baseline", "--objective", "d3-worst-tilt", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = json::parse(r.out);
+  const Result s = Run({"sweep", "--params", "so3-baseline", "--scenario", "d3", "--format", "json"});
+  ASSERT_EQ(s.code, 0) << s.err;
+  const json sj = json::parse(s.out);
+  EXPECT_EQ(j["objective"]["total"], sj["summary"]["worst_tilt_deg"]);  // full coverage: no penalty
+  EXPECT_EQ(sj["summary"]["coverage_pct"], 100.0);
+  EXPECT_EQ(j["objective"]["summary.worst_tilt_deg"], sj["summary"]["worst_tilt_deg"]);
 }
 
 TEST_F(Cli, OptimizeIsIndependentOfTheThreadCount) {

@@ -1,5 +1,5 @@
-// Known answers for the outer loop, the inner PID and SMC laws (Sec. 2.4; docs/model.md section 2), and the parameter
-// sets.
+// Known answers for the outer loop and the inner PID, SMC, state-feedback and SO(3) laws (Sec. 2.4; docs/model.md
+// section 2; docs/controllers.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +8,7 @@
 
 #include "qtune/control/inner_laws.h"
 #include "qtune/control/outer_loop.h"
-#include "qtune/control/parameter_set.h"
+#include "qtune/control/geometric_law.h"
 #include "qtune/core/error.h"
 #include "qtune/model/quadrotor.h"
 
@@ -105,55 +105,46 @@ TEST(StateFeedbackLaw, IsMinusKx) {
   EXPECT_NEAR(u[2], 0.3, 1e-15);
 }
 
-TEST(ParameterSet, NamesFollowSpec) {
-  EXPECT_EQ(ParameterNames(ControllerKind::kPid).size(), 8u);
-  EXPECT_EQ(ParameterNames(ControllerKind::kLqr).size(), 12u);
-  EXPECT_EQ(ParameterNames(ControllerKind::kHinf).size(), 12u);
-  EXPECT_EQ(ParameterNames(ControllerKind::kSmc).size(), 6u);
-  EXPECT_EQ(ParameterNames(ControllerKind::kSmc)[4], "k_smc");
-  EXPECT_EQ(ParseControllerKind("hinf"), ControllerKind::kHinf);
-  EXPECT_THROW(ParseControllerKind("mpc"), qtune::InvalidInput);
-}
-
-std::vector<std::pair<std::string, double>> SmcValues() {
-  return {{"kp_o", 40}, {"ki_o", 0.1}, {"kd_o", 15.0651}, {"beta", 58.4464}, {"k_smc", 730.898}, {"eps", 0.02}};
-}
-
-TEST(ParameterSet, BuildsAndConverts) {
-  const auto set = MakeParameterSet(ControllerKind::kSmc, SmcValues(), "test");
-  const auto cfg = ToPidSmc(set);
-  EXPECT_EQ(cfg.outer.kp, 40.0);
-  EXPECT_EQ(cfg.outer.nf, kFixedOuterFilterBandwidth);
-  EXPECT_EQ(cfg.smc.k, 730.898);
-  EXPECT_EQ(set.Get("eps"), 0.02);
-  EXPECT_THROW(ToPidPid(set), qtune::InvalidInput);
-}
-
-TEST(ParameterSet, RejectsMissingUnknownDuplicateNanNegative) {
-  auto v = SmcValues();
-  v.pop_back();
-  EXPECT_THROW(MakeParameterSet(ControllerKind::kSmc, v, "f"), qtune::InvalidInput);
-  v = SmcValues();
-  v.emplace_back("gamma", 1.0);
-  EXPECT_THROW(MakeParameterSet(ControllerKind::kSmc, v, "f"), qtune::InvalidInput);
-  v = SmcValues();
-  v.emplace_back("beta", 1.0);
-  EXPECT_THROW(MakeParameterSet(ControllerKind::kSmc, v, "f"), qtune::InvalidInput);
-  v = SmcValues();
-  v[3].second = std::nan("");
-  EXPECT_THROW(MakeParameterSet(ControllerKind::kSmc, v, "f"), qtune::InvalidInput);
-  v = SmcValues();
-  v[0].second = -1.0;
-  try {
-    MakeParameterSet(ControllerKind::kSmc, v, "f.json");
-    FAIL();
-  } catch (const qtune::InvalidInput& e) {
-    EXPECT_NE(std::string(e.what()).find("kp_o"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("f.json"), std::string::npos);
+// Geometric SO(3) law (qtune/control/geometric_law.h), against closed forms.
+TEST(GeometricLaw, ErrorOfARotationAboutOneAxisIsSinOfItsAngle) {
+  // R_d = I, R = rotation by a about body z (yaw): R_d^T R - R^T R_d = 2 sin(a) [e3]x, so e_R = sin(a) e3.
+  for (double a : {0.1, 1.0, 2.5, 3.0}) {
+    const Vector3d e = So3AttitudeError(Vector3d(0.0, 0.0, a), Vector3d::Zero());
+    EXPECT_NEAR(e[0], 0.0, 1e-15);
+    EXPECT_NEAR(e[1], 0.0, 1e-15);
+    EXPECT_NEAR(e[2], std::sin(a), 1e-15) << a;
+    // Roll about x and pitch about y, from a zero reference, the same.
+    EXPECT_NEAR(So3AttitudeError(Vector3d(a, 0.0, 0.0), Vector3d::Zero())[0], std::sin(a), 1e-15);
+    EXPECT_NEAR(So3AttitudeError(Vector3d(0.0, a * 0.5, 0.0), Vector3d::Zero())[1], std::sin(a * 0.5), 1e-15);
   }
-  v = SmcValues();
-  v[1].second = 0.0;  // an integral gain may be zero
-  EXPECT_NO_THROW(MakeParameterSet(ControllerKind::kSmc, v, "f"));
+  // No wrap-around: a yaw error of 350 deg is one of -10 deg.
+  const Vector3d e = So3AttitudeError(Vector3d(0.0, 0.0, 350.0 * kDegToRad), Vector3d::Zero());
+  EXPECT_NEAR(e[2], std::sin(-10.0 * kDegToRad), 1e-14);
+  // Equal attitudes: no error, whatever the reference's yaw.
+  EXPECT_NEAR(So3AttitudeError(Vector3d(0.2, -0.1, 2.0), Vector3d(0.2, -0.1, 2.0)).norm(), 0.0, 1e-15);
+}
+
+TEST(GeometricLaw, SmallAnglesAreAJScaledPdWithGyroscopicCompensation) {
+  const model::QuadrotorParams p;
+  const GeometricGains g{400.0, 32.0, 64.0, 16.0};
+  const GeometricAttitudeLaw law(g, p);
+  // At hover with small errors e_R ~ eta - eta_ref: U2 = Ix (-kr e_phi - kw p) / l, and so on.
+  const Vector3d eta(1e-6, -2e-6, 3e-6), w(0.0, 0.0, 0.0);
+  const Vector3d u = law.Control(Vector3d::Zero(), eta, w, Vector3d::Zero(), nullptr, nullptr);
+  // (second-order terms of e_R are products of two angles: relative 1e-5 here)
+  EXPECT_NEAR(u[0], p.inertia[0] * (-400.0 * 1e-6) / p.arm_length, 1e-5 * 1.04e-5);
+  EXPECT_NEAR(u[1], p.inertia[1] * (-400.0 * -2e-6) / p.arm_length, 1e-5 * 2.08e-5);
+  EXPECT_NEAR(u[2], p.inertia[2] * (-64.0 * 3e-6), 1e-5 * 1.8e-6);
+  // At the reference attitude the moment is the rate feedback plus w x J w.
+  const Vector3d w2(0.3, -0.2, 0.5);
+  const Vector3d u2 = law.Control(Vector3d(0.1, 0.0, 1.0), Vector3d(0.1, 0.0, 1.0), w2, Vector3d::Zero(), nullptr,
+                                  nullptr);
+  const Vector3d tau = p.inertia.cwiseProduct(-Vector3d(32.0, 32.0, 16.0).cwiseProduct(w2)) +
+                       w2.cross(p.inertia.cwiseProduct(w2));
+  EXPECT_NEAR(u2[0], tau[0] / p.arm_length, 1e-14);
+  EXPECT_NEAR(u2[1], tau[1] / p.arm_length, 1e-14);
+  EXPECT_NEAR(u2[2], tau[2], 1e-14);
+  EXPECT_THROW((GeometricGains{0.0, 1.0, 1.0, 1.0}.Validate()), qtune::InvalidInput);
 }
 
 }  // namespace

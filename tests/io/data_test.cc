@@ -16,7 +16,7 @@
 
 #include <unistd.h>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/core/error.h"
 #include "qtune/core/math.h"
 #include "qtune/io/data.h"
@@ -25,7 +25,6 @@ namespace qtune::io {
 namespace {
 
 namespace fs = std::filesystem;
-using control::ControllerKind;
 
 const fs::path kShipped = QTUNE_SOURCE_DATA_DIR;   // data/
 const fs::path kFixtures = QTUNE_TEST_DATA_DIR;    // tests/data/
@@ -218,21 +217,32 @@ TEST(Scenarios, D3Values) {
 TEST(ParameterSets, PublishedNames) {
   const std::vector<std::string> expected = {"hinf-baseline", "hinf-ga",      "hinf-pso", "lqr-baseline",
                                              "lqr-ga",        "lqr-pso",      "pid-baseline", "pid-ga",
-                                             "pid-pso",       "smc-baseline", "smc-ga",   "smc-pso"};
+                                             "pid-pso",       "smc-baseline", "smc-ga",   "smc-pso",
+                                             "so3-baseline"};
   EXPECT_EQ(PublishedSetNames(), expected);
+  // Every shipped set is listed by its controller's descriptor, and every descriptor's sets are shipped.
+  std::vector<std::string> listed;
+  for (const sim::Controller* c : sim::Controllers()) {
+    for (const auto& name : c->Info().shipped_sets) {
+      listed.push_back(name);
+      EXPECT_EQ(ResolveParameterSet(name).controller, c) << name;
+    }
+  }
+  std::sort(listed.begin(), listed.end());
+  EXPECT_EQ(listed, expected);
 }
 
 TEST(ParameterSets, EveryPublishedSetLoadsAndValidates) {
   for (const auto& name : PublishedSetNames()) {
     SCOPED_TRACE(name);
-    const control::ParameterSet set = ResolveParameterSet(name);
+    const sim::ParameterSet set = ResolveParameterSet(name);
     EXPECT_EQ(set.name, name);
-    EXPECT_EQ(std::string(control::ControllerName(set.controller)), name.substr(0, name.find('-')));
-    EXPECT_EQ(set.values.size(), control::ParameterNames(set.controller).size());
+    EXPECT_EQ(std::string(set.controller_name()), name.substr(0, name.find('-')));
+    EXPECT_EQ(set.values.size(), sim::ParameterNames(set.Of()).size());
     EXPECT_FALSE(set.source.empty());
-    EXPECT_NO_THROW(control::ValidateParameterValues(set.controller, set.values, name));
+    EXPECT_NO_THROW(set.Of().Validate(set.values, name));
     // The same file through its path.
-    const control::ParameterSet by_path = LoadParameterSet(kShipped / "params" / (name + ".json"));
+    const sim::ParameterSet by_path = LoadParameterSet(kShipped / "params" / (name + ".json"));
     EXPECT_EQ(by_path.values, set.values);
     EXPECT_EQ(by_path.controller, set.controller);
   }
@@ -240,14 +250,14 @@ TEST(ParameterSets, EveryPublishedSetLoadsAndValidates) {
 
 TEST(ParameterSets, PublishedValues) {
   const auto smc = ResolveParameterSet("smc-pso");
-  EXPECT_EQ(smc.controller, ControllerKind::kSmc);
+  EXPECT_EQ(smc.controller_name(), "smc");
   EXPECT_EQ(smc.Get("kp_o"), 40.0);
   EXPECT_EQ(smc.Get("k_smc"), 730.898);
   EXPECT_EQ(smc.Get("eps"), 0.02);
   EXPECT_EQ(smc.values, (std::vector<double>{40.0, 0.1, 15.0651, 58.4464, 730.898, 0.02}));
 
   const auto pid = ResolveParameterSet("pid-pso");
-  EXPECT_EQ(pid.controller, ControllerKind::kPid);
+  EXPECT_EQ(pid.controller_name(), "pid");
   EXPECT_EQ(pid.values, (std::vector<double>{25.998, 0.100, 16.371, 300.0, 9.765, 0.123, 1.399, 10.701}));
 
   // The pidtune baseline lies outside the Table 3 box; it must be loaded as printed, not clipped.
@@ -256,16 +266,16 @@ TEST(ParameterSets, PublishedValues) {
   EXPECT_EQ(base.Get("nf_a"), 7.985);
 
   const auto lqr = ResolveParameterSet("lqr-pso");
-  EXPECT_EQ(lqr.controller, ControllerKind::kLqr);
+  EXPECT_EQ(lqr.controller_name(), "lqr");
   EXPECT_EQ(lqr.Get("r_4"), 0.350);
   const auto hinf = ResolveParameterSet("hinf-pso");
-  EXPECT_EQ(hinf.controller, ControllerKind::kHinf);
+  EXPECT_EQ(hinf.controller_name(), "hinf");
   EXPECT_EQ(hinf.Get("wa_phi"), 400.0);
 }
 
 TEST(ParameterSets, ResolveTakesAPath) {
   const auto set = ResolveParameterSet((kFixtures / "params" / "smc-custom.json").string());
-  EXPECT_EQ(set.controller, ControllerKind::kSmc);
+  EXPECT_EQ(set.controller_name(), "smc");
   EXPECT_EQ(set.name, "smc-custom");
   EXPECT_EQ(set.Get("k_smc"), 700.0);
 }
@@ -278,10 +288,10 @@ using SaveLoad = TempDirTest;
 TEST_F(SaveLoad, PublishedSetsRoundTrip) {
   for (const auto& name : PublishedSetNames()) {
     SCOPED_TRACE(name);
-    const control::ParameterSet set = ResolveParameterSet(name);
+    const sim::ParameterSet set = ResolveParameterSet(name);
     const fs::path file = dir_ / (name + ".json");
     SaveParameterSet(set, file);
-    const control::ParameterSet back = LoadParameterSet(file);
+    const sim::ParameterSet back = LoadParameterSet(file);
     EXPECT_EQ(back.controller, set.controller);
     EXPECT_EQ(back.values, set.values);  // bit for bit
     EXPECT_EQ(back.name, set.name);
@@ -290,15 +300,15 @@ TEST_F(SaveLoad, PublishedSetsRoundTrip) {
 }
 
 TEST_F(SaveLoad, ArbitraryDoublesRoundTripExactly) {
-  control::ParameterSet set;
-  set.controller = ControllerKind::kPid;
+  sim::ParameterSet set;
+  set.controller = &sim::FindController("pid");
   set.values = {1.0 / 3.0, 0.0, std::nextafter(2.0, 3.0), 123456.789e3, 1e-300, 0.1 + 0.2, 0.0, 7.0 / 11.0};
   set.name = "thirds";
   set.source = "unit test";
   const fs::path file = dir_ / "thirds.json";
   SaveParameterSet(set, file);
-  const control::ParameterSet back = LoadParameterSet(file);
-  EXPECT_EQ(back.controller, ControllerKind::kPid);
+  const sim::ParameterSet back = LoadParameterSet(file);
+  EXPECT_EQ(back.controller_name(), "pid");
   EXPECT_EQ(back.values, set.values);
   EXPECT_EQ(back.name, "thirds");
   EXPECT_EQ(back.source, "unit test");
@@ -314,7 +324,7 @@ TEST_F(SaveLoad, MissingNameAndSourceDefaultToTheFile) {
   const fs::path file = dir_ / "bare.json";
   std::ofstream(file) << R"({"controller": "smc", "parameters": {"kp_o": 40, "ki_o": 0.1, "kd_o": 15.0,
       "beta": 58.0, "k_smc": 730.0, "eps": 0.02}})";
-  const control::ParameterSet set = LoadParameterSet(file);
+  const sim::ParameterSet set = LoadParameterSet(file);
   EXPECT_EQ(set.name, "bare");
   EXPECT_EQ(set.source, file.string());
 }

@@ -70,7 +70,7 @@ TEST(Objective, PartsRecomputedFromTheStepMetrics) {
 TEST(TuningProblem, FailedSimulationIsAFinitePenaltyWithAStatus) {
   auto scenario = io::ShippedScenario("s1-tuning");
   scenario.solver.max_rhs_calls = 100;  // every run hits the cap
-  const TuningProblem p(control::ControllerKind::kSmc, io::DefaultPlantParams(), scenario);
+  const TuningProblem p(sim::FindController("smc"), io::DefaultPlantParams(), scenario);
   const opt::Vector x = (p.GetBounds().lower + p.GetBounds().upper) / 2;
   const auto e = p.Evaluate(x);
   EXPECT_EQ(e.status, opt::EvalStatus::kSimulationFailed);
@@ -87,9 +87,9 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
   // allocation in the simulation or the metrics (thousands of samples) would show.
   const auto plant = io::DefaultPlantParams();
   const auto scenario = io::ShippedScenario("s1-tuning");
-  for (const char* name : {"pid-pso", "smc-pso", "lqr-pso", "hinf-pso"}) {
+  for (const char* name : {"pid-pso", "smc-pso", "lqr-pso", "hinf-pso", "so3-baseline"}) {
     const auto set = io::ResolveParameterSet(name);
-    const TuningProblem problem(set.controller, plant, scenario);
+    const TuningProblem problem(set.Of(), plant, scenario);
     const opt::Vector x = problem.GetBounds().Project(
         Eigen::Map<const opt::Vector>(set.values.data(), static_cast<Eigen::Index>(set.values.size())));
     const opt::Evaluation warm = problem.Evaluate(x);
@@ -98,17 +98,13 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
     const opt::Evaluation e = problem.Evaluate(x);
     const long allocations = g_allocations.load() - before;
     EXPECT_EQ(e.cost, warm.cost) << name;
-    switch (set.controller) {
-      case control::ControllerKind::kPid:
-      case control::ControllerKind::kSmc:
-        EXPECT_EQ(allocations, 0) << name;
-        break;
-      case control::ControllerKind::kLqr:
-        EXPECT_LE(allocations, 200) << name;
-        break;
-      case control::ControllerKind::kHinf:
-        EXPECT_LE(allocations, 4000) << name;
-        break;
+    const std::string_view c = set.controller_name();
+    if (c == "lqr") {
+      EXPECT_LE(allocations, 200) << name;
+    } else if (c == "hinf") {
+      EXPECT_LE(allocations, 4000) << name;
+    } else {
+      EXPECT_EQ(allocations, 0) << name;  // pid, smc, so3: no synthesis step
     }
   }
 }
@@ -141,17 +137,24 @@ TEST(Metrics, InlineNamedValues) {
 TEST(TuningProblem, BoundsOfTable3AndChecks) {
   const auto plant = io::DefaultPlantParams();
   const auto scenario = io::ShippedScenario("s1-tuning");
-  EXPECT_EQ(Table3Bounds(control::ControllerKind::kPid).size(), 8);
-  EXPECT_EQ(Table3Bounds(control::ControllerKind::kLqr).size(), 12);
-  EXPECT_EQ(Table3Bounds(control::ControllerKind::kHinf).size(), 12);
-  EXPECT_EQ(Table3Bounds(control::ControllerKind::kSmc).size(), 6);
-  const auto smc = Table3Bounds(control::ControllerKind::kSmc);
+  EXPECT_EQ(TuningBounds(sim::FindController("pid")).size(), 8);
+  EXPECT_EQ(TuningBounds(sim::FindController("lqr")).size(), 12);
+  EXPECT_EQ(TuningBounds(sim::FindController("hinf")).size(), 12);
+  EXPECT_EQ(TuningBounds(sim::FindController("smc")).size(), 6);
+  const auto smc = TuningBounds(sim::FindController("smc"));
   EXPECT_EQ(smc.lower[4], 100.0);
   EXPECT_EQ(smc.upper[4], 900.0);
-  EXPECT_EQ(Table3Bounds(control::ControllerKind::kHinf).upper[3], 400.0);
-  EXPECT_EQ(PaperBudget(control::ControllerKind::kHinf), 300);
-  EXPECT_EQ(PaperBudget(control::ControllerKind::kPid), 600);
-  const TuningProblem p(control::ControllerKind::kPid, plant, scenario);
+  // Table 3 row by row, the outer gains first.
+  const auto pid = TuningBounds(sim::FindController("pid"));
+  const double lower[] = {2, 0.1, 0.5, 10, 0.5, 0.1, 0.1, 10}, upper[] = {40, 20, 20, 300, 12, 10, 6, 300};
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(pid.lower[i], lower[i]) << i;
+    EXPECT_EQ(pid.upper[i], upper[i]) << i;
+  }
+  EXPECT_EQ(TuningBounds(sim::FindController("hinf")).upper[3], 400.0);
+  EXPECT_EQ(TuningBounds(sim::FindController("hinf")).upper[11], 3.0);
+  EXPECT_EQ(TuningBounds(sim::FindController("lqr")).upper[11], 2.0);
+  const TuningProblem p(sim::FindController("pid"), plant, scenario);
   EXPECT_EQ(p.Name(), "pid-pid");
   EXPECT_THROW(p.Evaluate(opt::Vector::Ones(3)), qtune::InvalidInput);
   opt::Vector x = p.GetBounds().lower;
@@ -213,12 +216,12 @@ TEST(ObjectiveSettings, BadFilesAreRejected) {
   const std::string file = ::testing::TempDir() + "/qtune_objective_bad.json";
   {
     std::ofstream f(file);
-    f << R"({"scenario": "s1-tuning", "w_position": [1, 1], "w_attitude": [1, 1, 1], "lambda_iae": 0.5,
+    f << R"({"kind": "j", "scenario": "s1-tuning", "w_position": [1, 1], "w_attitude": [1, 1, 1], "lambda_iae": 0.5,
              "lambda_overshoot": 0.8, "lambda_settling": 0.6, "lambda_rate": 0.05, "overshoot_bar_pct": 5,
              "settling_bar_s": 2, "failure_penalty": 1e6})";
   }
   try {
-    LoadObjectiveSettings(file);
+    LoadObjective(file);
     FAIL();
   } catch (const qtune::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("w_position"), std::string::npos);
@@ -227,16 +230,16 @@ TEST(ObjectiveSettings, BadFilesAreRejected) {
     std::ofstream f(file);
     f << R"({"lambda_typo": 1})";
   }
-  EXPECT_THROW(LoadObjectiveSettings(file), qtune::InvalidInput);
+  EXPECT_THROW(LoadObjective(file), qtune::InvalidInput);
   // A key given twice was accepted (the last won) while every other input file rejects it.
   {
     std::ofstream f(file);
-    f << R"({"scenario": "s1-tuning", "w_position": [1, 1, 1.2], "w_attitude": [0.6, 0.6, 1], "lambda_iae": 0.5,
+    f << R"({"kind": "j", "scenario": "s1-tuning", "w_position": [1, 1, 1.2], "w_attitude": [0.6, 0.6, 1], "lambda_iae": 0.5,
              "lambda_overshoot": 0.8, "lambda_settling": 0.6, "lambda_rate": 0.05, "overshoot_bar_pct": 5,
              "settling_bar_s": 2, "failure_penalty": 1e6, "lambda_iae": 5.0})";
   }
   try {
-    LoadObjectiveSettings(file);
+    LoadObjective(file);
     FAIL() << "a duplicated key was accepted";
   } catch (const qtune::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("'lambda_iae' appears twice"), std::string::npos) << e.what();

@@ -19,8 +19,8 @@ namespace {
 
 struct Loops {
   model::QuadrotorParams plant = io::DefaultPlantParams();
-  control::PidPidConfig pid = control::ToPidPid(io::ResolveParameterSet("pid-pso"));
-  control::PidSmcConfig smc = control::ToPidSmc(io::ResolveParameterSet("smc-pso"));
+  sim::PidPidConfig pid = sim::ToPidPid(io::ResolveParameterSet("pid-pso"));
+  sim::PidSmcConfig smc = sim::ToPidSmc(io::ResolveParameterSet("smc-pso"));
   control::OuterLoopLimits limits;
   Loops() { limits.thrust_max = plant.u1_max; }
   CascadeLoop<control::PidAttitudeLaw> Pid(const model::Reference& ref, const model::WindWindow& wind = {}) const {
@@ -33,7 +33,7 @@ struct Loops {
   }
   // The LQR cascade of the lqr-pso set (a synthesized state-feedback gain; the synthesis is not timed here).
   CascadeLoop<control::StateFeedbackAttitudeLaw> Lqr(const model::Reference& ref) const {
-    const control::PidLqrConfig c = control::ToPidLqr(io::ResolveParameterSet("lqr-pso"));
+    const sim::PidLqrConfig c = sim::ToPidLqr(io::ResolveParameterSet("lqr-pso"));
     const control::AttitudeGain gain = control::SynthesizeLqrGain(plant, c.q, c.r);
     EXPECT_TRUE(gain.ok);
     return {plant, control::OuterLoop(c.outer, limits, plant.mass, plant.gravity),

@@ -15,7 +15,7 @@ namespace {
 
 struct Fixture {
   model::QuadrotorParams plant = io::DefaultPlantParams();
-  control::ParameterSet set = io::ResolveParameterSet("pid-pso");
+  sim::ParameterSet set = io::ResolveParameterSet("pid-pso");
   Scenario scenario = io::ShippedScenario("d3");
 };
 

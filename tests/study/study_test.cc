@@ -39,7 +39,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/core/error.h"
 #include "qtune/opt/problem.h"
 #include "qtune/opt/solver.h"
@@ -130,10 +130,8 @@ Catalog TestCatalog(bool with_default_budget = true) {
   c.make_solver = [](std::string_view name) { return solvers::MakeSolver(name); };
   if (with_default_budget) {
     c.default_budget = [](std::string_view name) -> long {
-      for (auto kind : {control::ControllerKind::kPid, control::ControllerKind::kLqr,
-                        control::ControllerKind::kHinf, control::ControllerKind::kSmc})
-        if (name == control::ControllerName(kind)) return problems::PaperBudget(kind);
-      return 600;
+      const sim::Controller* controller = sim::LookupController(name.substr(0, name.find(':')));
+      return controller ? controller->Info().paper_budget : 600;
     };
   }
   return c;

@@ -1,3 +1,4 @@
+#include "qtune/control/geometric_law.h"
 #include "qtune/control/inner_laws.h"
 #include "qtune/control/outer_loop.h"
 #include "qtune/core/error.h"
@@ -22,6 +23,13 @@ void SmcGains::Validate() const {
   RequirePositive(beta, "SMC parameter beta");
   RequirePositive(k, "SMC parameter k_smc");
   RequirePositive(eps, "SMC parameter eps");
+}
+
+void GeometricGains::Validate() const {
+  RequirePositive(kr_rp, "SO(3) gain kr_rp");
+  RequirePositive(kw_rp, "SO(3) gain kw_rp");
+  RequirePositive(kr_y, "SO(3) gain kr_y");
+  RequirePositive(kw_y, "SO(3) gain kw_y");
 }
 
 }  // namespace qtune::control

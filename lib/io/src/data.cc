@@ -342,15 +342,20 @@ sim::Scenario ShippedScenario(std::string_view name) {
   return LoadScenario(DataDir() / "scenarios" / (std::string(name) + ".json"));
 }
 
-control::ParameterSet LoadParameterSet(const fs::path& file) {
+sim::Scenario ResolveScenario(std::string_view arg) {
+  if (arg.find('/') != std::string_view::npos || arg.ends_with(".json")) return LoadScenario(fs::path(arg));
+  return ShippedScenario(arg);
+}
+
+sim::ParameterSet LoadParameterSet(const fs::path& file) {
   const json j = ReadJson(file);
   const Reader r(j, file.string());
   r.OnlyKeys({"controller", "name", "source", "notes", "parameters"});
   r.DocumentationStrings();
   const std::string controller = r.String("controller");  // its messages already name the file
-  const control::ControllerKind kind = [&] {
+  const sim::Controller& kind = [&]() -> const sim::Controller& {
     try {
-      return control::ParseControllerKind(controller);
+      return sim::FindController(controller);
     } catch (const InvalidInput& e) {
       throw InvalidInput(fmt::format("{}: {}", file.string(), e.what()));
     }
@@ -362,7 +367,7 @@ control::ParameterSet LoadParameterSet(const fs::path& file) {
       throw InvalidInput(fmt::format("{}: parameter '{}' must be a number", file.string(), key));
     values.emplace_back(key, value.get<double>());
   }
-  control::ParameterSet set = control::MakeParameterSet(kind, values, file.string());
+  sim::ParameterSet set = sim::MakeParameterSet(kind, values, file.string());
   set.name = r.NameOr("name", file.stem().string());
   set.source = r.StringOr("source", file.string());
   return set;
@@ -377,7 +382,7 @@ std::vector<std::string> PublishedSetNames() {
   return names;
 }
 
-control::ParameterSet ResolveParameterSet(std::string_view arg) {
+sim::ParameterSet ResolveParameterSet(std::string_view arg) {
   const fs::path as_path(arg);
   if (fs::exists(as_path)) return LoadParameterSet(as_path);
   if (arg.find('/') == std::string_view::npos && arg.find(".json") == std::string_view::npos) {
@@ -390,14 +395,14 @@ control::ParameterSet ResolveParameterSet(std::string_view arg) {
   throw InvalidInput(fmt::format("parameter set {}: cannot open the file", std::string(arg)));
 }
 
-void SaveParameterSet(const control::ParameterSet& set, const fs::path& file) {
+void SaveParameterSet(const sim::ParameterSet& set, const fs::path& file) {
   json j;
-  j["controller"] = std::string(control::ControllerName(set.controller));
+  j["controller"] = std::string(set.controller_name());
   j["name"] = set.name;
   if (!set.source.empty()) j["source"] = set.source;
   json params = json::object();
-  const auto names = control::ParameterNames(set.controller);
-  for (std::size_t i = 0; i < names.size(); ++i) params[std::string(names[i])] = set.values.at(i);
+  const auto names = sim::ParameterNames(set.Of());
+  for (std::size_t i = 0; i < names.size(); ++i) params[names[i]] = set.values.at(i);
   j["parameters"] = params;
   std::ofstream out(file);
   if (!out) throw InvalidInput(fmt::format("{}: cannot write file", file.string()));

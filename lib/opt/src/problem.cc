@@ -66,15 +66,16 @@ std::string_view EvalStatusName(EvalStatus s) {
     case EvalStatus::kSimulationFailed: return "simulation_failed";
     case EvalStatus::kSynthesisFailed: return "synthesis_failed";
     case EvalStatus::kInvalidPoint: return "invalid_point";
+    case EvalStatus::kMetricUndefined: return "metric_undefined";
   }
   return "unknown";
 }
 
 EvalStatus ParseEvalStatus(std::string_view name) {
   for (const EvalStatus s : {EvalStatus::kOk, EvalStatus::kSimulationFailed, EvalStatus::kSynthesisFailed,
-                             EvalStatus::kInvalidPoint})
+                             EvalStatus::kInvalidPoint, EvalStatus::kMetricUndefined})
     if (name == EvalStatusName(s)) return s;
-  throw InvalidInput(fmt::format("unknown evaluation status '{}'", name));
+  throw InvalidInput(fmt::format("unknown evaluation status '{}'", CutForMessage(name)));
 }
 
 Evaluation Problem::Evaluate(const Vector& x) const {

@@ -140,7 +140,7 @@ AzimuthEnvelope CriticalScale(const AzimuthSimulator& simulator, double azimuth_
   return e;
 }
 
-EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const sim::ParameterSet& params,
                                 const Scenario& scenario, const EnvelopeOptions& options) {
   options.Validate();
   EnvelopeResult out;

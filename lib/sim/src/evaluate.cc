@@ -7,108 +7,12 @@
 
 #include <optional>
 
-#include "qtune/control/attitude_synthesis.h"
 #include "qtune/core/error.h"
 #include "qtune/core/math.h"
 #include "qtune/sim/closed_loop.h"
 
 namespace qtune::sim {
 namespace {
-
-using control::ControllerKind;
-using model::PlantIndex;
-
-control::OuterLoopLimits OuterLimits(const model::QuadrotorParams& plant) {
-  control::OuterLoopLimits limits;
-  limits.thrust_max = plant.u1_max;
-  return limits;
-}
-
-// The state-feedback gain of an LQR or H-infinity set (docs/model.md section 2); nullopt (with the status in *info)
-// if the synthesis fails.
-std::optional<Eigen::Matrix<double, 3, 6>> StateFeedbackGain(const model::QuadrotorParams& plant,
-                                                             const control::ParameterSet& params,
-                                                             SynthesisInfo* info) {
-  control::AttitudeGain gain;
-  if (params.controller == ControllerKind::kLqr) {
-    const auto cfg = control::ToPidLqr(params);
-    gain = control::SynthesizeLqrGain(plant, cfg.q, cfg.r);
-  } else {
-    const auto cfg = control::ToPidHinf(params);
-    gain = control::SynthesizeHinfGain(plant, cfg.wa, cfg.wr, cfg.wu);
-    info->gamma_opt = gain.gamma_opt;
-    info->gamma = gain.gamma;
-    info->closed_loop_norm = gain.closed_loop_norm;
-  }
-  info->performed = true;
-  info->ok = gain.ok;
-  info->status = gain.status;
-  if (!gain.ok) return std::nullopt;
-  return gain.K;
-}
-
-control::OuterLoopGains OuterGains(const control::ParameterSet& params) {
-  return params.controller == ControllerKind::kLqr ? control::ToPidLqr(params).outer
-                                                   : control::ToPidHinf(params).outer;
-}
-
-// Calls f(loop) with the cascade of the parameter set's configuration; returns false (f not called) if the
-// configuration's synthesis failed.
-template <class F>
-bool WithCascade(const model::QuadrotorParams& plant, const control::ParameterSet& params,
-                 const Scenario& scenario, SynthesisInfo* info, F&& f) {
-  switch (params.controller) {
-    case ControllerKind::kPid: {
-      const auto cfg = control::ToPidPid(params);
-      const control::OuterLoop outer(cfg.outer, OuterLimits(plant), plant.mass, plant.gravity);
-      const CascadeLoop<control::PidAttitudeLaw> loop(plant, outer, control::PidAttitudeLaw(cfg.inner),
-                                                      scenario.reference, scenario.wind);
-      f(loop);
-      return true;
-    }
-    case ControllerKind::kSmc: {
-      const auto cfg = control::ToPidSmc(params);
-      const control::OuterLoop outer(cfg.outer, OuterLimits(plant), plant.mass, plant.gravity);
-      const CascadeLoop<control::SmcAttitudeLaw> loop(plant, outer, control::SmcAttitudeLaw(cfg.smc, plant),
-                                                      scenario.reference, scenario.wind);
-      f(loop);
-      return true;
-    }
-    case ControllerKind::kLqr:
-    case ControllerKind::kHinf: {
-      const auto gain = StateFeedbackGain(plant, params, info);
-      if (!gain) return false;
-      const control::OuterLoop outer(OuterGains(params), OuterLimits(plant), plant.mass, plant.gravity);
-      const CascadeLoop<control::StateFeedbackAttitudeLaw> loop(plant, outer, control::StateFeedbackAttitudeLaw(*gain),
-                                                                scenario.reference, scenario.wind);
-      f(loop);
-      return true;
-    }
-  }
-  return false;
-}
-
-// The inner law alone (D3). `gain` is the synthesized state-feedback gain for LQR / H-infinity sets.
-template <class F>
-void WithAttitudeLoop(const model::QuadrotorParams& plant, const control::ParameterSet& params,
-                      const model::WindWindow& wind, const Eigen::Matrix<double, 3, 6>& gain, F&& f) {
-  switch (params.controller) {
-    case ControllerKind::kPid: {
-      const auto cfg = control::ToPidPid(params);
-      f(AttitudeLoop<control::PidAttitudeLaw>(plant, control::PidAttitudeLaw(cfg.inner), wind));
-      return;
-    }
-    case ControllerKind::kSmc: {
-      const auto cfg = control::ToPidSmc(params);
-      f(AttitudeLoop<control::SmcAttitudeLaw>(plant, control::SmcAttitudeLaw(cfg.smc, plant), wind));
-      return;
-    }
-    case ControllerKind::kLqr:
-    case ControllerKind::kHinf:
-      f(AttitudeLoop<control::StateFeedbackAttitudeLaw>(plant, control::StateFeedbackAttitudeLaw(gain), wind));
-      return;
-  }
-}
 
 void RequireMetrics(const Scenario& scenario, MetricsKind kind, const char* what) {
   if (scenario.metrics != kind)
@@ -171,7 +75,7 @@ double SaturationPercent(const Trajectory& tr, const model::QuadrotorParams& pla
   return 100.0 / horizon * TimeAtOrAbove(View(tr, ratio), level, tr.t.front(), tr.t.back());
 }
 
-StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const ParameterSet& params,
                             const Scenario& scenario, Trajectory* trajectory) {
   RequireMetrics(scenario, MetricsKind::kStep, "step");
   // Without a caller's trajectory, a per-thread one is reused: it keeps its capacity, so repeated evaluations
@@ -180,10 +84,8 @@ StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const control::
   Trajectory& tr = trajectory ? *trajectory : local;
   StepEvaluation out;
   tr.Clear();
-  const bool simulated = WithCascade(plant, params, scenario, &out.synthesis, [&](const auto& loop) {
-    out.sim = Simulate(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, &tr);
-  });
-  if (!simulated) out.sim.t_end = 0.0;
+  const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &out.synthesis);
+  if (sim) out.sim = *sim;
   const model::Reference& ref = scenario.reference;
   const double t0 = ref.t_step;
   // A run that failed before the step has no step response: the status says so, the metrics stay empty.
@@ -220,7 +122,7 @@ StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const control::
   return out;
 }
 
-TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const ParameterSet& params,
                                     const Scenario& scenario, Trajectory* trajectory) {
   RequireMetrics(scenario, MetricsKind::kTracking, "tracking");
   // Without a caller's trajectory, a per-thread one is reused: it keeps its capacity, so repeated evaluations
@@ -229,10 +131,8 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const c
   Trajectory& tr = trajectory ? *trajectory : local;
   TrackingEvaluation out;
   tr.Clear();
-  const bool simulated = WithCascade(plant, params, scenario, &out.synthesis, [&](const auto& loop) {
-    out.sim = Simulate(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, &tr);
-  });
-  if (!simulated) out.sim.t_end = 0.0;
+  const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &out.synthesis);
+  if (sim) out.sim = *sim;
   // The D2 metrics need the run to cover the wind window; a run that failed earlier reports its status only.
   if (tr.size() < 2 || tr.t.back() < scenario.tracking.wind_off) {
     const double nan = std::nan("");
@@ -266,16 +166,12 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const c
   return out;
 }
 
-AzimuthSimulator::AzimuthSimulator(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+AzimuthSimulator::AzimuthSimulator(const model::QuadrotorParams& plant, const ParameterSet& params,
                                    const Scenario& scenario)
-    : plant_(plant), params_(params), scenario_(scenario) {
+    : plant_(plant), scenario_(scenario) {
   RequireMetrics(scenario, MetricsKind::kSweep, "sweep");
-  gain_ = Eigen::Matrix<double, 3, 6>::Zero();
-  if (params.controller == ControllerKind::kLqr || params.controller == ControllerKind::kHinf) {
-    const auto k = StateFeedbackGain(plant, params, &synthesis_);
-    ok_ = k.has_value();
-    if (k) gain_ = *k;
-  }
+  law_ = params.Of().PrepareAttitude(plant, params.values, &synthesis_);
+  ok_ = law_ != nullptr;
 }
 
 AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scale, Trajectory* tr,
@@ -287,10 +183,8 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
   model::WindWindow wind = scenario_.wind;
   wind.force_B = disturbance_scale * model::AzimuthForce(azimuth_deg * kDegToRad, scenario_.sweep_horizontal_force,
                                                          scenario_.sweep_vertical_force);
-  SimulationInfo info;
-  WithAttitudeLoop(plant_, params_, wind, gain_, [&](const auto& loop) {
-    info = Simulate(loop, scenario_.horizon, scenario_.solver, scenario_.sample_spacing, tr, events);
-  });
+  const SimulationInfo info =
+      law_->Simulate(plant_, wind, scenario_.horizon, scenario_.solver, scenario_.sample_spacing, tr, events);
   if (info_out) *info_out = info;
   // A numerical failure of the integrator (non-finite values, step-size underflow, RHS cap) is "invalid":
   // the protocol's metrics are not defined on a run that did not produce a trustworthy response.
@@ -316,7 +210,7 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
   return m;
 }
 
-SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
                               const Scenario& scenario, std::optional<double> step_arg, double disturbance_scale,
                               const std::function<void(const AzimuthMetrics&)>& on_azimuth) {
   RequireMetrics(scenario, MetricsKind::kSweep, "sweep");

@@ -1,17 +1,17 @@
-// The controller-tuning problems of the paper (Secs. 2.5.1-2.5.3, Table 3): one family per configuration, whose
-// decision vector is the parameter set in control::ParameterNames order, and the unified objective J of
-// Sec. 2.5.2 as docs/model.md section 5 fixes it:
-//   J = sum_{i in x,y,z} wP_i (ITAE_i + lambda_A IAE_i) + sum_{j in phi,theta,psi} wA_j (ITAE_j + lambda_A IAE_j)
-//       + lambda_os sum_k (Mp_k - Mp_bar)+ + lambda_ts sum_k (ts_k - ts_bar)+ + lambda_omega omega_RMS,
-// over S1 on the 20 s tuning horizon (data/scenarios/s1-tuning.json), ITAE from the step, attitude errors against
-// (0, 0, psi_d), k over x, y, z and psi, non-settling t_s = 2 T_f.
-// A candidate whose simulation fails (non-finite state, step-size underflow, RHS-call cap) or whose synthesis
-// fails costs FailurePenalty() (finite) with the matching status: never an exception, never infinity.
+// The controller-tuning problems (Secs. 2.5.1-2.5.3): a problem is (controller family, objective, scenario) on a
+// plant. Its decision vector is the controller's parameter vector (sim::ControllerInfo::parameters order), its
+// box the controller's tuning bounds (Table 3 for the paper's four), its cost the objective's
+// (qtune/problems/objective.h): by default J of Sec. 2.5.2 over S1 on the 20 s tuning horizon
+// (data/scenarios/s1-tuning.json), as docs/model.md section 5 fixes it.
+// A candidate whose simulation fails (non-finite state, step-size underflow, RHS-call cap), whose synthesis fails
+// or whose needed metric is undefined costs FailurePenalty() (finite) with the matching status: never an
+// exception, never infinity.
 // Thread safety: a TuningProblem is immutable; Evaluate may run concurrently.
-// Allocation: after one evaluation per thread (per-thread trajectory, metric and parameter buffers reach their
-// capacity), Evaluate allocates nothing for PID and SMC candidates; LQR and H-infinity candidates allocate only in
-// the gain synthesis (Eigen dynamic matrices, LAPACKE workspaces: about 110 and 2,100 allocations, under 1 % of
-// the evaluation's time), never in the simulation (tests/problems/tuning_test.cc).
+// Allocation (J on a step scenario): after one evaluation per thread (per-thread trajectory, metric and parameter
+// buffers reach their capacity), Evaluate allocates nothing for PID, SMC and SO3 candidates; LQR and H-infinity
+// candidates allocate only in the gain synthesis (Eigen dynamic matrices, LAPACKE workspaces: about 110 and 2,100
+// allocations, under 1 % of the evaluation's time), never in the simulation (tests/problems/tuning_test.cc).
+// Weighted-sum objectives on D3 allocate per evaluation (the sweep's per-azimuth results).
 #pragma once
 
 #include <memory>
@@ -19,85 +19,66 @@
 #include <string_view>
 #include <vector>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/model/params.h"
 #include "qtune/opt/problem.h"
+#include "qtune/problems/objective.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/sim/scenario.h"
 
 namespace qtune::problems {
 
-struct ObjectiveWeights {
-  Eigen::Vector3d w_position{1.0, 1.0, 1.2};  // wP
-  Eigen::Vector3d w_attitude{0.6, 0.6, 1.0};  // wA
-  double lambda_iae = 0.5;                    // lambda_A
-  double lambda_overshoot = 0.8;              // lambda_os
-  double lambda_settling = 0.6;               // lambda_ts
-  double lambda_rate = 0.05;                  // lambda_omega
-  double overshoot_bar = 5.0;                 // Mp_bar [%]
-  double settling_bar = 2.0;                  // ts_bar [s]
-  void Validate() const;
-};
-
-// J and its parts (docs/model.md section 4 names: total, tracking, overshoot_penalty, settling_penalty, rate_penalty).
-struct ObjectiveParts {
-  double total = 0.0;
-  double tracking = 0.0;
-  double overshoot_penalty = 0.0;
-  double settling_penalty = 0.0;
-  double rate_penalty = 0.0;
-};
-// J of a successful S1 evaluation over `horizon` T_f.
-ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon);
-
-// J of one parameter set, exactly as a tuning problem's Evaluate computes it but without the box check (published
-// baselines lie partly outside Table 3's bounds): cost = J on success, failure_penalty with a status otherwise;
-// metrics hold the parts (tracking, overshoot_penalty, settling_penalty, rate_penalty) and diagnostics.
-opt::Evaluation EvaluateObjective(const model::QuadrotorParams& plant, const control::ParameterSet& set,
-                                  const sim::Scenario& scenario, const ObjectiveWeights& weights = {},
-                                  double failure_penalty = 1e6);
-
-// Table 3 bounds of a configuration, in ParameterNames order.
-opt::Bounds Table3Bounds(control::ControllerKind kind);
+// The tuning box of a controller (ParameterSpec lower/upper: Table 3 for the paper's configurations), in
+// parameter order.
+opt::Bounds TuningBounds(const sim::Controller& controller);
 
 class TuningProblem : public opt::Problem {
  public:
-  TuningProblem(control::ControllerKind kind, const model::QuadrotorParams& plant, const sim::Scenario& scenario,
+  // The family of `controller` tuned for `objective` (bound to its scenario) on `plant`.
+  TuningProblem(const sim::Controller& controller, const model::QuadrotorParams& plant, BoundObjective objective);
+  // J of Sec. 2.5.2 with these weights on a step scenario (the paper's problem on s1-tuning).
+  TuningProblem(const sim::Controller& controller, const model::QuadrotorParams& plant, const sim::Scenario& scenario,
                 const ObjectiveWeights& weights = {}, double failure_penalty = 1e6);
-  std::string Name() const override;  // "pid-pid", "pid-lqr", "pid-hinf", "pid-smc"
+  // The family ("pid-pid") for J on its own scenario; "pid-pid:d2-rmse" for another objective on its own
+  // scenario; "pid-pid:d2-rmse@d1" for an objective on another scenario than the one its file names.
+  std::string Name() const override;
   opt::Bounds GetBounds() const override { return bounds_; }
   std::vector<std::string> ParameterNames() const override;
   int Dimension() const override { return bounds_.size(); }
-  double FailurePenalty() const override { return failure_penalty_; }
-  control::ControllerKind controller() const { return kind_; }
-  control::ParameterSet ToParameterSet(const opt::Vector& x, std::string name) const;
+  double FailurePenalty() const override { return objective_.spec().failure_penalty; }
+  const sim::Controller& controller() const { return *controller_; }
+  const BoundObjective& objective() const { return objective_; }
+  const model::QuadrotorParams& plant() const { return plant_; }
+  // The parameter set of a decision vector (validated; throws qtune::InvalidInput naming `name`).
+  sim::ParameterSet ToParameterSet(const opt::Vector& x, std::string name) const;
 
  private:
   opt::Evaluation DoEvaluate(const opt::Vector& x) const override;
-  control::ControllerKind kind_;
+  const sim::Controller* controller_;
   model::QuadrotorParams plant_;
-  sim::Scenario scenario_;
-  ObjectiveWeights weights_;
-  double failure_penalty_;
+  BoundObjective objective_;
   opt::Bounds bounds_;
 };
 
-// The objective's settings from a file (data/objective/j.json format: the weights above, "scenario" naming a
-// shipped scenario, "failure_penalty"). Throws qtune::InvalidInput naming the file and the key.
+// The objective's settings of the paper's problem (data/objective/j.json): J's weights, the scenario, the
+// failure penalty. Kept for callers of the J-only API; LoadObjective reads every kind.
 struct ObjectiveSettings {
   ObjectiveWeights weights;
   std::string scenario = "s1-tuning";
   double failure_penalty = 1e6;
 };
-ObjectiveSettings LoadObjectiveSettings(const std::string& file);
-ObjectiveSettings DefaultObjectiveSettings();  // DataDir()/objective/j.json
+ObjectiveSettings DefaultObjectiveSettings();  // throws if j.json is not of kind "j"
 
-// A problem by name: a controller (pid, lqr, hinf, smc: the tuning family on the shipped plant, with the
-// objective settings of data/objective/j.json) or a test function "<sphere|rosenbrock|rastrigin|ackley>[-N]" (N = dimension, default 2).
-// Throws qtune::InvalidInput naming the known problems.
+// A tuning problem from its parts' names: a registered controller, an objective (shipped name or file; default
+// "j") and a scenario (shipped name or file; default the objective's own), on the shipped plant.
+std::unique_ptr<TuningProblem> MakeTuningProblem(std::string_view controller, std::string_view objective = "j",
+                                                 std::string_view scenario = "");
+
+// A problem by name: a registered controller (pid, lqr, hinf, smc, so3: its tuning family on the shipped plant
+// for J, as MakeTuningProblem(name)), "CONTROLLER:OBJECTIVE[@SCENARIO]" (MakeTuningProblem of the three; e.g.
+// "pid:d2-rmse", "so3:j@d1"), or a test function "<sphere|rosenbrock|rastrigin|ackley>[-N]" (N = dimension,
+// default 2). Throws qtune::InvalidInput naming the known problems.
 std::unique_ptr<opt::Problem> MakeProblem(std::string_view name);
 
-// The evaluation budget of Sec. 2.5.3 for a configuration: 600 (300 for H-infinity).
-long PaperBudget(control::ControllerKind kind);
 
 }  // namespace qtune::problems

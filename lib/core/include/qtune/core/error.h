@@ -33,4 +33,9 @@ void RequireFinite(double value, std::string_view what);
 void RequirePositive(double value, std::string_view what);
 void RequireNonNegative(double value, std::string_view what);
 
+// An echo of user input fit for a one-line message: at most `max_chars` characters (longer text is cut and ends
+// in "... (N bytes)"), control characters escaped (\n, \r, \xHH). Messages that quote a name or a value the user gave use
+// it, so a megabyte-long or binary argument cannot flood a terminal or split a line.
+std::string CutForMessage(std::string_view text, std::size_t max_chars = 80);
+
 }  // namespace qtune

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/model/params.h"
 #include "qtune/sim/scenario.h"
 
@@ -34,14 +34,16 @@ sim::Scenario LoadScenario(const std::filesystem::path& file);
 // A shipped scenario by name (s1, d1, d2, d3); throws naming the known ones for an unknown name.
 sim::Scenario ShippedScenario(std::string_view name);
 std::vector<std::string> ShippedScenarioNames();
+// A shipped scenario name, or a path to a scenario file (anything with a '/' or ending in .json).
+sim::Scenario ResolveScenario(std::string_view arg);
 
 // A parameter file in the format of docs/model.md "Parameter files".
-control::ParameterSet LoadParameterSet(const std::filesystem::path& file);
+sim::ParameterSet LoadParameterSet(const std::filesystem::path& file);
 // `arg` is a published set name (e.g. "pid-pso", a file data/params/<arg>.json) or a path to a parameter file.
-control::ParameterSet ResolveParameterSet(std::string_view arg);
+sim::ParameterSet ResolveParameterSet(std::string_view arg);
 std::vector<std::string> PublishedSetNames();  // sorted
 
 // Writes a parameter set as a parameter file (the format LoadParameterSet reads).
-void SaveParameterSet(const control::ParameterSet& set, const std::filesystem::path& file);
+void SaveParameterSet(const sim::ParameterSet& set, const std::filesystem::path& file);
 
 }  // namespace qtune::io

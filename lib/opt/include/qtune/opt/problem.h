@@ -37,6 +37,7 @@ enum class EvalStatus {
   kSimulationFailed,  // non-finite state, step-size underflow, RHS-call cap
   kSynthesisFailed,   // no stabilizing Riccati solution etc.
   kInvalidPoint,      // x outside the problem's domain (e.g. a non-finite component)
+  kMetricUndefined,   // a metric the objective needs does not exist for this response (it never settles, ...)
 };
 std::string_view EvalStatusName(EvalStatus s);
 // The inverse of EvalStatusName; throws qtune::InvalidInput for another name.

@@ -70,7 +70,7 @@ struct EnvelopeResult {
   std::vector<AzimuthMetrics> at_scale_azimuths; // the sampled azimuths at at_scale
 };
 
-EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const sim::ParameterSet& params,
                                 const Scenario& scenario, const EnvelopeOptions& options);
 
 // The critical scale of one azimuth (the per-azimuth step of EvaluateEnvelope).

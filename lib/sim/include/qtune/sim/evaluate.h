@@ -2,9 +2,12 @@
 // it, compute the scenario's metrics. Type erasure happens here, once per simulation (a call costs
 // milliseconds); below this the closed loop is a template over the inner law.
 //
-// Errors: a bad parameter set or scenario throws qtune::InvalidInput. A failed LQR/H-infinity synthesis is a
-// status (SynthesisInfo), with nothing simulated (SimulationInfo::ran = false) and NaN metrics. A simulation that fails numerically (non-finite state, step-size underflow, RHS cap) is
-// not an exception: SimulationInfo::status says so, and the metrics cover the part that was integrated.
+// The controller is the parameter set's plug-in (qtune/sim/controller.h), so every registered controller is
+// evaluated the same way.
+// Errors: a bad parameter set or scenario throws qtune::InvalidInput. A failed synthesis (LQR, H-infinity) is a
+// status (SynthesisInfo), with nothing simulated (SimulationInfo::ran = false) and NaN metrics. A simulation that
+// fails numerically (non-finite state, step-size underflow, RHS cap) is not an exception: SimulationInfo::status
+// says so, and the metrics cover the part that was integrated.
 // Thread safety: the functions are reentrant; concurrent calls share nothing.
 #pragma once
 
@@ -12,29 +15,19 @@
 #include <cmath>
 #include <string>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include <Eigen/Core>
 
-#include "qtune/control/parameter_set.h"
+#include "qtune/sim/controller.h"
 #include "qtune/model/params.h"
 #include "qtune/sim/metrics.h"
 #include "qtune/sim/scenario.h"
 #include "qtune/sim/trajectory.h"
 
 namespace qtune::sim {
-
-// The synthesis step of the LQR and H-infinity inner loops (qtune/control/attitude_synthesis.h). A failed
-// synthesis is a status: the evaluation then has no simulation (sim.t_end = 0) and its metrics are NaN.
-struct SynthesisInfo {
-  bool performed = false;  // false for PID and SMC, which need none
-  bool ok = true;
-  std::string status = "ok";       // CareStatus / HinfStatus name
-  double gamma_opt = std::nan("");  // H-infinity only
-  double gamma = std::nan("");
-  double closed_loop_norm = std::nan("");
-};
 
 // Channel order of step reports.
 enum StepChannel : int { kChX = 0, kChY, kChZ, kChPhi, kChTheta, kChPsi };
@@ -80,10 +73,10 @@ double SaturationPercent(const Trajectory& trajectory, const model::QuadrotorPar
                          double level = 0.98);
 
 // S1 / D1 (scenario.metrics == kStep). If `trajectory` is not null the samples are kept there.
-StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const ParameterSet& params,
                             const Scenario& scenario, Trajectory* trajectory = nullptr);
 // D2 (scenario.metrics == kTracking).
-TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const ParameterSet& params,
                                     const Scenario& scenario, Trajectory* trajectory = nullptr);
 // One azimuth of the D3 protocol (Secs. 2.7.3, 2.8) at a disturbance scale: the building block of EvaluateSweep
 // and of the flip-robustness envelope (envelope.h). The constructor runs the inner-loop synthesis once (LQR,
@@ -94,7 +87,7 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const c
 // status. Thread safety: Run is const and may be called concurrently with distinct workspaces.
 class AzimuthSimulator {
  public:
-  AzimuthSimulator(const model::QuadrotorParams& plant, const control::ParameterSet& params, const Scenario& scenario);
+  AzimuthSimulator(const model::QuadrotorParams& plant, const ParameterSet& params, const Scenario& scenario);
   bool ok() const { return ok_; }
   const SynthesisInfo& synthesis() const { return synthesis_; }
   AzimuthMetrics Run(double azimuth_deg, double disturbance_scale, Trajectory* workspace,
@@ -102,10 +95,9 @@ class AzimuthSimulator {
 
  private:
   model::QuadrotorParams plant_;
-  control::ParameterSet params_;
   Scenario scenario_;
   SynthesisInfo synthesis_;
-  Eigen::Matrix<double, 3, 6> gain_;
+  std::shared_ptr<const PreparedAttitudeLaw> law_;  // null if the synthesis failed
   bool ok_ = true;
 };
 
@@ -113,7 +105,7 @@ class AzimuthSimulator {
 // scenario's own step (Scenario::azimuth_step_deg, 15 deg in data/scenarios/d3.json). The step must divide 360.
 // `disturbance_scale` multiplies the force (docs/model.md section 6). `on_azimuth` (optional) is called after each
 // azimuth, for progress.
-SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const control::ParameterSet& params,
+SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
                               const Scenario& scenario, std::optional<double> azimuth_step_deg = std::nullopt,
                               double disturbance_scale = 1.0,
                               const std::function<void(const AzimuthMetrics&)>& on_azimuth = {});

@@ -1,0 +1,127 @@
+// Tuning objectives as data (docs/objectives.md). An objective turns one parameter set on one scenario into a
+// cost: either the unified J of Sec. 2.5.2 (kind "j", data/objective/j.json, the default; step scenarios only),
+// or a weighted sum of the metrics that `qtune evaluate` / `qtune sweep` report, plus one-sided penalties
+// (kind "weighted_sum": data/objective/d2-rmse.json, d3-worst-tilt.json, ...). Metric names are the dotted paths
+// of those commands' JSON output ("rmse", "channels.z.overshoot_pct", "summary.worst_tilt_deg"); MetricNames
+// lists them per scenario kind.
+//
+// Outcomes: a candidate whose synthesis fails, whose simulation fails numerically (or, on D3, any of whose
+// azimuth runs does), or for which a metric the objective uses is undefined (a response that never settles or
+// never recovers, with no "undefined" substitute in the term) costs the objective's failure penalty with the
+// matching opt::EvalStatus, never NaN and never an exception. Misuse (an unknown metric, J on a tracking
+// scenario, a negative weight) throws qtune::InvalidInput when the Objective is built, naming the input.
+// Thread safety: an Objective is immutable; Evaluate may run concurrently.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "qtune/model/params.h"
+#include "qtune/opt/problem.h"
+#include "qtune/sim/controller.h"
+#include "qtune/sim/evaluate.h"
+#include "qtune/sim/scenario.h"
+
+namespace qtune::problems {
+
+// The weights of J (Sec. 2.5.2; docs/model.md section 5):
+//   J = sum_{i in x,y,z} wP_i (ITAE_i + lambda_A IAE_i) + sum_{j in phi,theta,psi} wA_j (ITAE_j + lambda_A IAE_j)
+//       + lambda_os sum_k (Mp_k - Mp_bar)+ + lambda_ts sum_k (ts_k - ts_bar)+ + lambda_omega omega_RMS,
+// k over x, y, z and psi, ITAE from the step, attitude errors against (0, 0, psi_d), non-settling t_s = 2 T_f.
+struct ObjectiveWeights {
+  Eigen::Vector3d w_position{1.0, 1.0, 1.2};  // wP
+  Eigen::Vector3d w_attitude{0.6, 0.6, 1.0};  // wA
+  double lambda_iae = 0.5;                    // lambda_A
+  double lambda_overshoot = 0.8;              // lambda_os
+  double lambda_settling = 0.6;               // lambda_ts
+  double lambda_rate = 0.05;                  // lambda_omega
+  double overshoot_bar = 5.0;                 // Mp_bar [%]
+  double settling_bar = 2.0;                  // ts_bar [s]
+  void Validate() const;                      // throws qtune::InvalidInput naming the weight
+};
+
+// J and its parts (names: total, tracking, overshoot_penalty, settling_penalty, rate_penalty).
+struct ObjectiveParts {
+  double total = 0.0;
+  double tracking = 0.0;
+  double overshoot_penalty = 0.0;
+  double settling_penalty = 0.0;
+  double rate_penalty = 0.0;
+};
+// J of a successful step evaluation over `horizon` T_f.
+ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon);
+
+// weight * metric. `undefined`: the value used when the metric is undefined for a candidate (e.g. 2 T_f for a
+// settling time, as J does); without it such a candidate fails with kMetricUndefined.
+struct MetricTerm {
+  std::string metric;
+  double weight = 1.0;  // >= 0
+  std::optional<double> undefined;
+};
+// weight * max(0, metric - threshold) (kAbove) or weight * max(0, threshold - metric) (kBelow).
+struct MetricPenalty {
+  enum class Side { kAbove, kBelow };
+  std::string metric;
+  Side side = Side::kAbove;
+  double threshold = 0.0;
+  double weight = 1.0;  // >= 0
+  std::optional<double> undefined;
+};
+
+struct ObjectiveSpec {
+  enum class Kind { kJ, kWeightedSum };
+  std::string name = "j";  // e.g. "j", "d2-rmse": part of the tuning problem's name
+  std::string description;
+  std::string scenario = "s1-tuning";  // the shipped scenario it is meant for (the default of --scenario)
+  Kind kind = Kind::kJ;
+  ObjectiveWeights weights;              // kJ
+  std::vector<MetricTerm> terms;         // kWeightedSum: at least one term or penalty, at most 12 in all
+  std::vector<MetricPenalty> penalties;  // kWeightedSum
+  double failure_penalty = 1e6;          // cost of a failed candidate, > 0
+  // Checks names, weights, counts and the failure penalty (not the metrics, which depend on the scenario).
+  void Validate() const;
+};
+
+// Objective files (docs/objectives.md). Strict: unknown or duplicated keys, a wrong type, a value out of range
+// throw qtune::InvalidInput naming the file and the key.
+ObjectiveSpec LoadObjective(const std::string& file);
+// A shipped objective by name (data/objective/<name>.json) or a file path (anything with a '/' or ending in
+// .json). Throws qtune::InvalidInput naming the shipped objectives.
+ObjectiveSpec ResolveObjective(std::string_view name_or_file);
+std::vector<std::string> ShippedObjectiveNames();
+ObjectiveSpec DefaultObjective();  // data/objective/j.json
+
+// The metric names an objective may use on scenarios of `kind`, in the order evaluate/sweep report them.
+std::vector<std::string> MetricNames(sim::MetricsKind kind);
+
+// An objective bound to a scenario, its metric names resolved.
+class BoundObjective {
+ public:
+  // Throws qtune::InvalidInput if the spec is not valid, J is asked of a non-step scenario, or a metric does not
+  // exist for the scenario's kind (naming the known ones).
+  BoundObjective(ObjectiveSpec spec, sim::Scenario scenario);
+  // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status and
+  // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls").
+  opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const;
+  const ObjectiveSpec& spec() const { return spec_; }
+  const sim::Scenario& scenario() const { return scenario_; }
+
+  struct Accessor;  // how a metric is read from an evaluation (objective.cc)
+
+ private:
+  ObjectiveSpec spec_;
+  sim::Scenario scenario_;
+  std::vector<const Accessor*> term_metrics_, penalty_metrics_;
+};
+
+// J of one parameter set on a step scenario, exactly as the default tuning problem computes it but without the
+// box check (published baselines lie partly outside Table 3's bounds).
+opt::Evaluation EvaluateObjective(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                                  const sim::Scenario& scenario, const ObjectiveWeights& weights = {},
+                                  double failure_penalty = 1e6);
+
+}  // namespace qtune::problems

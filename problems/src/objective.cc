@@ -1,0 +1,460 @@
+#include "qtune/problems/objective.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <nlohmann/json.hpp>
+
+#include "qtune/core/error.h"
+#include "qtune/io/data.h"
+#include "qtune/io/json.h"
+
+namespace qtune::problems {
+
+void ObjectiveWeights::Validate() const {
+  for (int i = 0; i < 3; ++i) {
+    RequireNonNegative(w_position[i], "objective weight w_position");
+    RequireNonNegative(w_attitude[i], "objective weight w_attitude");
+  }
+  RequireNonNegative(lambda_iae, "objective weight lambda_iae");
+  RequireNonNegative(lambda_overshoot, "objective weight lambda_overshoot");
+  RequireNonNegative(lambda_settling, "objective weight lambda_settling");
+  RequireNonNegative(lambda_rate, "objective weight lambda_rate");
+  RequireNonNegative(overshoot_bar, "objective overshoot_bar_pct");
+  RequireNonNegative(settling_bar, "objective settling_bar_s");
+}
+
+ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon) {
+  ObjectiveParts j;
+  for (int i = 0; i < 3; ++i) {
+    j.tracking += w.w_position[i] * (e.channels[i].itae + w.lambda_iae * e.channels[i].iae);
+    j.tracking += w.w_attitude[i] * (e.channels[3 + i].itae + w.lambda_iae * e.channels[3 + i].iae);
+  }
+  // R(p) over x, y, z and psi: roll and pitch have no overshoot (docs/model.md section 5); non-settling: 2 T_f.
+  for (int k : {sim::kChX, sim::kChY, sim::kChZ, sim::kChPsi}) {
+    const auto& m = e.channels[k];
+    j.overshoot_penalty += std::max(0.0, m.overshoot_pct.value_or(0.0) - w.overshoot_bar);
+    j.settling_penalty += std::max(0.0, m.settling_time.value_or(2.0 * horizon) - w.settling_bar);
+  }
+  j.overshoot_penalty *= w.lambda_overshoot;
+  j.settling_penalty *= w.lambda_settling;
+  j.rate_penalty = w.lambda_rate * e.omega_rms;
+  j.total = j.tracking + j.overshoot_penalty + j.settling_penalty + j.rate_penalty;
+  return j;
+}
+
+// ---- The metric catalogue: one accessor per reported metric, by the JSON path evaluate/sweep print it under.
+// An accessor returns nullopt for a metric that is undefined for this response (never settles, ...).
+struct BoundObjective::Accessor {
+  std::string name;
+  sim::MetricsKind kind;
+  std::function<std::optional<double>(const sim::StepEvaluation&)> step;
+  std::function<std::optional<double>(const sim::TrackingEvaluation&)> tracking;
+  std::function<std::optional<double>(const sim::SweepEvaluation&)> sweep;
+};
+
+namespace {
+
+using Accessor = BoundObjective::Accessor;
+
+std::optional<double> Defined(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
+
+std::vector<Accessor> BuildCatalogue() {
+  std::vector<Accessor> c;
+  auto step = [&](std::string name, std::function<std::optional<double>(const sim::StepEvaluation&)> f) {
+    c.push_back({std::move(name), sim::MetricsKind::kStep, std::move(f), {}, {}});
+  };
+  auto response = [&](const std::string& prefix, auto get) {
+    step(prefix + ".rise_time", [get](const sim::StepEvaluation& e) { return get(e).rise_time; });
+    step(prefix + ".settling_time", [get](const sim::StepEvaluation& e) { return get(e).settling_time; });
+    step(prefix + ".overshoot_pct", [get](const sim::StepEvaluation& e) { return get(e).overshoot_pct; });
+    step(prefix + ".sse", [get](const sim::StepEvaluation& e) { return Defined(get(e).sse); });
+    step(prefix + ".iae", [get](const sim::StepEvaluation& e) { return Defined(get(e).iae); });
+    step(prefix + ".itae", [get](const sim::StepEvaluation& e) { return Defined(get(e).itae); });
+  };
+  for (int i = 0; i < 6; ++i) {
+    response(std::string("channels.") + sim::kStepChannelNames[i],
+             [i](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.channels[i]; });
+  }
+  response("position", [](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.position; });
+  response("attitude", [](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.attitude; });
+  // evaluate reports no aggregate steady-state error (it is per channel)
+  std::erase_if(c, [](const Accessor& a) { return a.name == "position.sse" || a.name == "attitude.sse"; });
+  step("omega_rms", [](const sim::StepEvaluation& e) { return Defined(e.omega_rms); });
+  step("saturation_pct", [](const sim::StepEvaluation& e) { return Defined(e.saturation_pct); });
+  step("effort", [](const sim::StepEvaluation& e) { return Defined(e.effort); });
+  step("effort_normalized", [](const sim::StepEvaluation& e) { return Defined(e.effort_normalized); });
+
+  auto track = [&](std::string name, std::function<std::optional<double>(const sim::TrackingEvaluation&)> f) {
+    c.push_back({std::move(name), sim::MetricsKind::kTracking, {}, std::move(f), {}});
+  };
+  track("rmse", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.rmse); });
+  track("mae", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.mae); });
+  track("iae", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.iae); });
+  track("ise", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.ise); });
+  track("wind_rmse", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.wind_rmse); });
+  track("wind_max_error", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.wind_max_error); });
+  track("recovery_threshold", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.recovery_threshold); });
+  track("recovery_time", [](const sim::TrackingEvaluation& e) { return e.tracking.recovery_time; });
+  track("recovery_time_output_grid", [](const sim::TrackingEvaluation& e) {
+    return e.recovery_on_output_grid ? e.recovery_on_output_grid->recovery_time : std::nullopt;
+  });
+  track("tilt_max_deg", [](const sim::TrackingEvaluation& e) { return Defined(e.tilt_max_deg); });
+  track("tilt_max_wind_deg", [](const sim::TrackingEvaluation& e) { return Defined(e.tilt_max_wind_deg); });
+  track("effort", [](const sim::TrackingEvaluation& e) { return Defined(e.effort); });
+  track("effort_normalized", [](const sim::TrackingEvaluation& e) { return Defined(e.effort_normalized); });
+  track("saturation_pct", [](const sim::TrackingEvaluation& e) { return Defined(e.saturation_pct); });
+
+  auto sweep = [&](std::string name, std::function<std::optional<double>(const sim::SweepEvaluation&)> f) {
+    c.push_back({"summary." + name, sim::MetricsKind::kSweep, {}, {}, std::move(f)});
+  };
+  sweep("coverage_pct", [](const sim::SweepEvaluation& e) { return Defined(e.summary.coverage_pct); });
+  sweep("recovered_coverage_pct",
+        [](const sim::SweepEvaluation& e) { return Defined(e.summary.recovered_coverage_pct); });
+  sweep("worst_tilt_deg", [](const sim::SweepEvaluation& e) { return Defined(e.summary.worst_tilt_deg); });
+  sweep("worst_excursion_deg", [](const sim::SweepEvaluation& e) { return Defined(e.summary.worst_excursion_deg); });
+  sweep("max_saturation_pct", [](const sim::SweepEvaluation& e) { return Defined(e.summary.max_saturation_pct); });
+  sweep("worst_recovery_time", [](const sim::SweepEvaluation& e) { return e.summary.worst_recovery_time; });
+  sweep("effort_diff_mean", [](const sim::SweepEvaluation& e) { return Defined(e.summary.effort_diff_mean); });
+  auto max_over = [](double sim::AzimuthMetrics::*field) {
+    return [field](const sim::SweepEvaluation& e) -> std::optional<double> {
+      double m = 0.0;
+      for (const auto& a : e.azimuths) m = std::max(m, a.*field);
+      return Defined(m);
+    };
+  };
+  sweep("p_max", max_over(&sim::AzimuthMetrics::p_max));
+  sweep("q_max", max_over(&sim::AzimuthMetrics::q_max));
+  sweep("r_max", max_over(&sim::AzimuthMetrics::r_max));
+  sweep("rate_rp_max", max_over(&sim::AzimuthMetrics::rate_rp_max));
+  return c;
+}
+
+const std::vector<Accessor>& Catalogue() {
+  static const std::vector<Accessor> catalogue = BuildCatalogue();
+  return catalogue;
+}
+
+std::string_view KindName(sim::MetricsKind kind) {
+  switch (kind) {
+    case sim::MetricsKind::kStep: return "step";
+    case sim::MetricsKind::kTracking: return "tracking";
+    case sim::MetricsKind::kSweep: return "sweep";
+  }
+  return "unknown";
+}
+
+const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenario, std::string_view objective) {
+  for (const auto& a : Catalogue()) {
+    if (a.kind == scenario.metrics && a.name == name) return &a;
+  }
+  throw InvalidInput(fmt::format("objective {}: scenario {} ({}) reports no metric '{}' (it reports {})", objective,
+                                 scenario.name, KindName(scenario.metrics), CutForMessage(name),
+                                 fmt::join(MetricNames(scenario.metrics), ", ")));
+}
+
+}  // namespace
+
+std::vector<std::string> MetricNames(sim::MetricsKind kind) {
+  std::vector<std::string> names;
+  for (const auto& a : Catalogue()) {
+    if (a.kind == kind) names.push_back(a.name);
+  }
+  return names;
+}
+
+void ObjectiveSpec::Validate() const {
+  Require(!name.empty(), "objective", "needs a name");
+  RequirePositive(failure_penalty, fmt::format("objective {}: failure_penalty", name));
+  if (kind == Kind::kJ) {
+    try {
+      weights.Validate();
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(fmt::format("objective {}: {}", name, e.what()));
+    }
+    Require(terms.empty() && penalties.empty(), fmt::format("objective {}", name),
+            "kind j takes no terms or penalties");
+    return;
+  }
+  Require(!terms.empty() || !penalties.empty(), fmt::format("objective {}", name), "needs a term or a penalty");
+  RequireFormat(terms.size() + penalties.size() <= 12, fmt::format("objective {}", name),
+                "at most 12 terms and penalties in all, got {}", terms.size() + penalties.size());
+  for (const auto& t : terms) {
+    RequireNonNegative(t.weight, fmt::format("objective {}: weight of term '{}'", name, t.metric));
+    if (t.undefined) RequireFinite(*t.undefined, fmt::format("objective {}: 'undefined' of term '{}'", name, t.metric));
+  }
+  for (const auto& p : penalties) {
+    RequireNonNegative(p.weight, fmt::format("objective {}: weight of penalty '{}'", name, p.metric));
+    RequireFinite(p.threshold, fmt::format("objective {}: threshold of penalty '{}'", name, p.metric));
+    if (p.undefined)
+      RequireFinite(*p.undefined, fmt::format("objective {}: 'undefined' of penalty '{}'", name, p.metric));
+  }
+}
+
+// ---- Files.
+namespace {
+
+using nlohmann::json;
+
+void OnlyKeys(const json& j, std::initializer_list<std::string_view> known, const std::string& where) {
+  for (const auto& [key, value] : j.items()) {
+    if (std::find(known.begin(), known.end(), key) == known.end())
+      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected {})", where, CutForMessage(key),
+                                     fmt::join(known, ", ")));
+  }
+}
+
+double Number(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key)) throw InvalidInput(fmt::format("{}: missing key '{}'", where, key));
+  if (!j[key].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be a number", where, key));
+  const double v = j[key].get<double>();
+  if (!std::isfinite(v)) throw InvalidInput(fmt::format("{}: '{}' must be finite", where, key));
+  return v;
+}
+
+std::optional<double> OptionalNumber(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key)) return std::nullopt;
+  return Number(j, key, where);
+}
+
+std::string String(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_string())
+    throw InvalidInput(fmt::format("{}: '{}' must be a string", where, key));
+  return j[key].get<std::string>();
+}
+
+Eigen::Vector3d Vec3(const json& j, const char* key, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
+    throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where, key));
+  Eigen::Vector3d v;
+  for (int i = 0; i < 3; ++i) {
+    if (!j[key][i].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where, key));
+    v[i] = j[key][i].get<double>();
+  }
+  return v;
+}
+
+}  // namespace
+
+ObjectiveSpec LoadObjective(const std::string& file) {
+  // The one strict reader (a duplicated key is an error, as in every other input file).
+  const json j = io::ParseJsonStrict(io::ReadInputFile(file, file), file);
+  if (!j.is_object()) throw InvalidInput(fmt::format("{}: expected a JSON object", file));
+  ObjectiveSpec s;
+  const std::string kind = String(j, "kind", file);
+  if (kind == "j") {
+    OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "w_position", "w_attitude",
+                 "lambda_iae", "lambda_overshoot", "lambda_settling", "lambda_rate", "overshoot_bar_pct",
+                 "settling_bar_s", "failure_penalty"}, file);
+    s.kind = ObjectiveSpec::Kind::kJ;
+    s.weights.w_position = Vec3(j, "w_position", file);
+    s.weights.w_attitude = Vec3(j, "w_attitude", file);
+    s.weights.lambda_iae = Number(j, "lambda_iae", file);
+    s.weights.lambda_overshoot = Number(j, "lambda_overshoot", file);
+    s.weights.lambda_settling = Number(j, "lambda_settling", file);
+    s.weights.lambda_rate = Number(j, "lambda_rate", file);
+    s.weights.overshoot_bar = Number(j, "overshoot_bar_pct", file);
+    s.weights.settling_bar = Number(j, "settling_bar_s", file);
+  } else if (kind == "weighted_sum") {
+    OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "terms", "penalties",
+                 "failure_penalty"}, file);
+    s.kind = ObjectiveSpec::Kind::kWeightedSum;
+    for (const char* list : {"terms", "penalties"}) {
+      if (!j.contains(list)) continue;
+      if (!j[list].is_array()) throw InvalidInput(fmt::format("{}: '{}' must be an array of objects", file, list));
+      for (std::size_t i = 0; i < j[list].size(); ++i) {
+        const json& e = j[list][i];
+        const std::string where = fmt::format("{}: {}[{}]", file, list, i);
+        if (!e.is_object()) throw InvalidInput(fmt::format("{}: must be an object", where));
+        if (std::string_view(list) == "terms") {
+          OnlyKeys(e, {"metric", "weight", "undefined"}, where);
+          s.terms.push_back({String(e, "metric", where), Number(e, "weight", where),
+                             OptionalNumber(e, "undefined", where)});
+        } else {
+          OnlyKeys(e, {"metric", "above", "below", "weight", "undefined"}, where);
+          MetricPenalty p;
+          p.metric = String(e, "metric", where);
+          if (e.contains("above") == e.contains("below"))
+            throw InvalidInput(fmt::format("{}: give exactly one of 'above' or 'below'", where));
+          p.side = e.contains("above") ? MetricPenalty::Side::kAbove : MetricPenalty::Side::kBelow;
+          p.threshold = Number(e, e.contains("above") ? "above" : "below", where);
+          p.weight = Number(e, "weight", where);
+          p.undefined = OptionalNumber(e, "undefined", where);
+          s.penalties.push_back(std::move(p));
+        }
+      }
+    }
+  } else {
+    throw InvalidInput(fmt::format("{}: 'kind' must be \"j\" or \"weighted_sum\", got '{}'", file,
+                                   CutForMessage(kind)));
+  }
+  s.name = j.contains("name") ? String(j, "name", file) : std::filesystem::path(file).stem().string();
+  if (j.contains("description")) s.description = String(j, "description", file);
+  s.failure_penalty = Number(j, "failure_penalty", file);
+  s.scenario = String(j, "scenario", file);
+  const auto shipped = io::ShippedScenarioNames();
+  if (std::find(shipped.begin(), shipped.end(), s.scenario) == shipped.end())
+    throw InvalidInput(fmt::format("{}: 'scenario' names no shipped scenario: '{}' (expected {})", file,
+                                   CutForMessage(s.scenario), fmt::join(shipped, ", ")));
+  try {
+    s.Validate();
+    // The metrics exist for the scenario the file names (a tuning run may bind it to another of the same kind).
+    BoundObjective(s, io::ShippedScenario(s.scenario));
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fmt::format("{}: {}", file, e.what()));
+  }
+  return s;
+}
+
+std::vector<std::string> ShippedObjectiveNames() {
+  std::vector<std::string> names;
+  const auto dir = io::DataDir() / "objective";
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+ObjectiveSpec ResolveObjective(std::string_view name_or_file) {
+  const std::string arg(name_or_file);
+  if (arg.find('/') != std::string::npos || arg.ends_with(".json")) return LoadObjective(arg);
+  const auto names = ShippedObjectiveNames();
+  if (std::find(names.begin(), names.end(), arg) == names.end())
+    throw InvalidInput(fmt::format("unknown objective '{}' (shipped: {}; or give a file path)", CutForMessage(arg),
+                                   fmt::join(names, ", ")));
+  return LoadObjective((io::DataDir() / "objective" / (arg + ".json")).string());
+}
+
+ObjectiveSpec DefaultObjective() { return ResolveObjective("j"); }
+
+// ---- Evaluation.
+BoundObjective::BoundObjective(ObjectiveSpec spec, sim::Scenario scenario)
+    : spec_(std::move(spec)), scenario_(std::move(scenario)) {
+  spec_.Validate();
+  scenario_.Validate();
+  if (spec_.kind == ObjectiveSpec::Kind::kJ) {
+    RequireFormat(scenario_.metrics == sim::MetricsKind::kStep, fmt::format("objective {}", spec_.name),
+                  "J is defined on step scenarios (s1-tuning, s1, d1), not on {} ({})", scenario_.name,
+                  KindName(scenario_.metrics));
+    return;
+  }
+  for (const auto& t : spec_.terms) term_metrics_.push_back(FindMetric(t.metric, scenario_, spec_.name));
+  for (const auto& p : spec_.penalties) penalty_metrics_.push_back(FindMetric(p.metric, scenario_, spec_.name));
+}
+
+namespace {
+
+// The simulation's diagnostics and status, common to every objective. nullopt: the candidate is fine so far.
+std::optional<opt::EvalStatus> FailureOf(const sim::SynthesisInfo& synthesis, const sim::SimulationInfo& sim,
+                                         opt::Evaluation* out) {
+  if (synthesis.performed && !synthesis.ok) return opt::EvalStatus::kSynthesisFailed;
+  if (synthesis.performed && std::isfinite(synthesis.gamma)) out->metrics.Set("gamma", synthesis.gamma);
+  out->metrics.Set("steps", double(sim.stats.steps));
+  out->metrics.Set("rhs_calls", double(sim.stats.rhs_calls));
+  // `ran` first: SimulationInfo's status is meaningful only for a run that happened.
+  if (!sim.ran || sim.status != ode::Status::kReachedEnd) return opt::EvalStatus::kSimulationFailed;
+  return std::nullopt;
+}
+
+}  // namespace
+
+opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const {
+  opt::Evaluation out;
+  out.cost = spec_.failure_penalty;
+  auto fail = [&](opt::EvalStatus status) {
+    out.status = status;
+    out.cost = spec_.failure_penalty;
+    return out;
+  };
+  if (spec_.kind == ObjectiveSpec::Kind::kJ) {
+    const sim::StepEvaluation e = sim::EvaluateStep(plant, set, scenario_);
+    if (const auto failed = FailureOf(e.synthesis, e.sim, &out)) return fail(*failed);
+    const ObjectiveParts j = Objective(e, spec_.weights, scenario_.horizon);
+    if (!std::isfinite(j.total)) return fail(opt::EvalStatus::kSimulationFailed);
+    out.cost = j.total;
+    out.metrics.Set("tracking", j.tracking);
+    out.metrics.Set("overshoot_penalty", j.overshoot_penalty);
+    out.metrics.Set("settling_penalty", j.settling_penalty);
+    out.metrics.Set("rate_penalty", j.rate_penalty);
+    return out;
+  }
+
+  // Weighted sum: run the scenario, then read each metric through its accessor.
+  std::optional<sim::StepEvaluation> step;
+  std::optional<sim::TrackingEvaluation> tracking;
+  std::optional<sim::SweepEvaluation> sweep;
+  switch (scenario_.metrics) {
+    case sim::MetricsKind::kStep: {
+      step = sim::EvaluateStep(plant, set, scenario_);
+      if (const auto failed = FailureOf(step->synthesis, step->sim, &out)) return fail(*failed);
+      break;
+    }
+    case sim::MetricsKind::kTracking: {
+      tracking = sim::EvaluateTracking(plant, set, scenario_);
+      if (const auto failed = FailureOf(tracking->synthesis, tracking->sim, &out)) return fail(*failed);
+      break;
+    }
+    case sim::MetricsKind::kSweep: {
+      sweep = sim::EvaluateSweep(plant, set, scenario_);
+      if (sweep->synthesis.performed && !sweep->synthesis.ok) return fail(opt::EvalStatus::kSynthesisFailed);
+      double steps = 0.0, rhs = 0.0;
+      for (const auto& s : sweep->sims) {
+        steps += double(s.stats.steps);
+        rhs += double(s.stats.rhs_calls);
+      }
+      out.metrics.Set("steps", steps);
+      out.metrics.Set("rhs_calls", rhs);
+      // A terminal event (flip, rate limit) is a legitimate D3 outcome; a numerical failure is not.
+      for (const auto& a : sweep->azimuths) {
+        if (a.cls == sim::D3Class::kInvalid) return fail(opt::EvalStatus::kSimulationFailed);
+      }
+      break;
+    }
+  }
+  auto read = [&](const Accessor* a) -> std::optional<double> {
+    if (step) return a->step(*step);
+    if (tracking) return a->tracking(*tracking);
+    return a->sweep(*sweep);
+  };
+  double total = 0.0;
+  for (std::size_t i = 0; i < spec_.terms.size(); ++i) {
+    const auto v = read(term_metrics_[i]);
+    const auto value = v ? v : spec_.terms[i].undefined;
+    if (!value) return fail(opt::EvalStatus::kMetricUndefined);
+    total += spec_.terms[i].weight * *value;
+    if (out.metrics.size() < opt::Metrics::kCapacity && spec_.terms[i].metric.size() <= opt::Metrics::kMaxNameLength)
+      out.metrics.Set(spec_.terms[i].metric, *value);
+  }
+  for (std::size_t i = 0; i < spec_.penalties.size(); ++i) {
+    const MetricPenalty& p = spec_.penalties[i];
+    const auto v = read(penalty_metrics_[i]);
+    const auto value = v ? v : p.undefined;
+    if (!value) return fail(opt::EvalStatus::kMetricUndefined);
+    const double excess = p.side == MetricPenalty::Side::kAbove ? *value - p.threshold : p.threshold - *value;
+    total += p.weight * std::max(0.0, excess);
+    if (out.metrics.size() < opt::Metrics::kCapacity && p.metric.size() <= opt::Metrics::kMaxNameLength)
+      out.metrics.Set(p.metric, *value);
+  }
+  if (!std::isfinite(total)) return fail(opt::EvalStatus::kSimulationFailed);
+  out.cost = total;
+  return out;
+}
+
+opt::Evaluation EvaluateObjective(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                                  const sim::Scenario& scenario, const ObjectiveWeights& weights,
+                                  double failure_penalty) {
+  ObjectiveSpec spec;
+  spec.weights = weights;
+  spec.failure_penalty = failure_penalty;
+  spec.scenario = scenario.name;
+  return BoundObjective(std::move(spec), scenario).Evaluate(plant, set);
+}
+
+}  // namespace qtune::problems

@@ -1,0 +1,198 @@
+// Objectives as data (qtune/problems/objective.h): weighted sums of reported metrics checked against the
+// evaluations they read, penalties, undefined metrics, failures as statuses, strict files, and tuning problems
+// on any scenario.
+#include "qtune/problems/objective.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <string>
+
+#include "qtune/core/error.h"
+#include "qtune/io/data.h"
+#include "qtune/problems/tuning.h"
+
+namespace qtune::problems {
+namespace {
+
+std::string MessageOf(auto&& f) {
+  try {
+    f();
+  } catch (const InvalidInput& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string file = ::testing::TempDir() + "/" + name;
+  std::ofstream(file) << text;
+  return file;
+}
+
+TEST(Objective, ShippedD2RmseIsTheTrackingRmse) {
+  const auto plant = io::DefaultPlantParams();
+  const ObjectiveSpec spec = ResolveObjective("d2-rmse");
+  EXPECT_EQ(spec.scenario, "d2");
+  const BoundObjective objective(spec, io::ShippedScenario("d2"));
+  for (const char* name : {"pid-pso", "so3-baseline"}) {
+    const auto set = io::ResolveParameterSet(name);
+    const opt::Evaluation e = objective.Evaluate(plant, set);
+    const sim::TrackingEvaluation d2 = sim::EvaluateTracking(plant, set, io::ShippedScenario("d2"));
+    ASSERT_EQ(e.status, opt::EvalStatus::kOk) << name;
+    EXPECT_EQ(e.cost, d2.tracking.rmse) << name;
+    EXPECT_EQ(e.metrics.At("rmse"), d2.tracking.rmse);
+    EXPECT_EQ(e.metrics.At("rhs_calls"), double(d2.sim.stats.rhs_calls));
+  }
+}
+
+TEST(Objective, ShippedD3WorstTiltIsTheSweepsWorstTiltPlusTheUncoveredPercent) {
+  const auto plant = io::DefaultPlantParams();
+  const auto set = io::ResolveParameterSet("smc-pso");
+  const BoundObjective objective(ResolveObjective("d3-worst-tilt"), io::ShippedScenario("d3"));
+  const opt::Evaluation e = objective.Evaluate(plant, set);
+  const sim::SweepEvaluation d3 = sim::EvaluateSweep(plant, set, io::ShippedScenario("d3"));
+  ASSERT_EQ(e.status, opt::EvalStatus::kOk);
+  EXPECT_EQ(e.cost, d3.summary.worst_tilt_deg + std::max(0.0, 100.0 - d3.summary.coverage_pct));
+  // Under a disturbance 40 times the paper's, some directions flip: the coverage penalty counts.
+  sim::Scenario strong = io::ShippedScenario("d3");
+  strong.sweep_horizontal_force *= 40.0;
+  strong.sweep_vertical_force *= 40.0;
+  const opt::Evaluation f = BoundObjective(ResolveObjective("d3-worst-tilt"), strong).Evaluate(plant, set);
+  const sim::SweepEvaluation d3s = sim::EvaluateSweep(plant, set, strong);
+  ASSERT_EQ(f.status, opt::EvalStatus::kOk);
+  ASSERT_LT(d3s.summary.coverage_pct, 100.0);
+  EXPECT_EQ(f.cost, d3s.summary.worst_tilt_deg + (100.0 - d3s.summary.coverage_pct));
+}
+
+TEST(Objective, WeightedSumsAndOneSidedPenaltiesAreExact) {
+  const auto plant = io::DefaultPlantParams();
+  const auto set = io::ResolveParameterSet("lqr-pso");
+  const sim::Scenario s1 = io::ShippedScenario("s1");
+  const sim::StepEvaluation step = sim::EvaluateStep(plant, set, s1);
+  ObjectiveSpec spec;
+  spec.name = "mix";
+  spec.kind = ObjectiveSpec::Kind::kWeightedSum;
+  spec.terms = {{"position.itae", 2.0, std::nullopt}, {"effort_normalized", 0.25, std::nullopt}};
+  MetricPenalty above{"channels.x.overshoot_pct", MetricPenalty::Side::kAbove, 0.1, 3.0, std::nullopt};
+  MetricPenalty below{"omega_rms", MetricPenalty::Side::kBelow, 10.0, 0.5, std::nullopt};
+  MetricPenalty inactive{"saturation_pct", MetricPenalty::Side::kAbove, 1e9, 7.0, std::nullopt};
+  spec.penalties = {above, below, inactive};
+  const opt::Evaluation e = BoundObjective(spec, s1).Evaluate(plant, set);
+  ASSERT_EQ(e.status, opt::EvalStatus::kOk);
+  const double expected = 2.0 * step.position.itae + 0.25 * step.effort_normalized +
+                          3.0 * std::max(0.0, *step.channels[sim::kChX].overshoot_pct - 0.1) +
+                          0.5 * std::max(0.0, 10.0 - step.omega_rms);
+  EXPECT_NEAR(e.cost, expected, 1e-14 * expected);
+  ASSERT_GT(*step.channels[sim::kChX].overshoot_pct, 0.1);  // the above-penalty is active
+  ASSERT_LT(step.omega_rms, 10.0);                          // and the below-penalty too
+  EXPECT_EQ(e.metrics.At("channels.x.overshoot_pct"), *step.channels[sim::kChX].overshoot_pct);
+}
+
+TEST(Objective, AnUndefinedMetricIsAStatusUnlessTheTermSaysWhatToUse) {
+  const auto plant = io::DefaultPlantParams();
+  const auto set = io::ResolveParameterSet("pid-baseline");
+  sim::Scenario short_s1 = io::ShippedScenario("s1");
+  short_s1.horizon = 1.0;  // nothing settles within 1 s
+  ObjectiveSpec spec;
+  spec.name = "settle";
+  spec.kind = ObjectiveSpec::Kind::kWeightedSum;
+  spec.terms = {{"channels.x.settling_time", 1.0, std::nullopt}};
+  const opt::Evaluation e = BoundObjective(spec, short_s1).Evaluate(plant, set);
+  EXPECT_EQ(e.status, opt::EvalStatus::kMetricUndefined);
+  EXPECT_EQ(e.cost, spec.failure_penalty);
+  EXPECT_EQ(opt::EvalStatusName(e.status), "metric_undefined");
+  spec.terms[0].undefined = 2.0;  // 2 T_f, as J does
+  const opt::Evaluation f = BoundObjective(spec, short_s1).Evaluate(plant, set);
+  EXPECT_EQ(f.status, opt::EvalStatus::kOk);
+  EXPECT_EQ(f.cost, 2.0);
+}
+
+TEST(Objective, FailedSimulationsAreStatusesWithTheFailurePenaltyNeverNan) {
+  const auto plant = io::DefaultPlantParams();
+  const auto set = io::ResolveParameterSet("smc-pso");
+  for (const char* name : {"d2-rmse", "d3-worst-tilt", "j"}) {
+    const ObjectiveSpec spec = ResolveObjective(name);
+    sim::Scenario s = io::ShippedScenario(spec.scenario);
+    s.solver.max_rhs_calls = 100;  // every run hits the cap
+    const opt::Evaluation e = BoundObjective(spec, s).Evaluate(plant, set);
+    EXPECT_EQ(e.status, opt::EvalStatus::kSimulationFailed) << name;
+    EXPECT_EQ(e.cost, spec.failure_penalty) << name;
+  }
+}
+
+TEST(Objective, MisuseIsRejectedWhenTheObjectiveIsBound) {
+  const ObjectiveSpec j = DefaultObjective();
+  std::string m = MessageOf([&] { BoundObjective(j, io::ShippedScenario("d2")); });
+  EXPECT_NE(m.find("J is defined on step scenarios"), std::string::npos) << m;
+  ObjectiveSpec spec = ResolveObjective("d2-rmse");
+  m = MessageOf([&] { BoundObjective(spec, io::ShippedScenario("s1")); });
+  EXPECT_NE(m.find("reports no metric 'rmse'"), std::string::npos) << m;
+  EXPECT_NE(m.find("position.itae"), std::string::npos) << m;  // the known ones are listed
+  spec.terms[0].weight = -1.0;
+  EXPECT_THROW(BoundObjective(spec, io::ShippedScenario("d2")), InvalidInput);
+  spec.terms.clear();
+  EXPECT_THROW(BoundObjective(spec, io::ShippedScenario("d2")), InvalidInput);  // nothing to minimize
+  EXPECT_NE(MessageOf([] { ResolveObjective("nope"); }).find("shipped: d2-rmse, d3-worst-tilt, j"),
+            std::string::npos);
+  // Every metric name of every kind is read from its evaluation (the catalogue has no dangling entry).
+  for (const auto kind : {sim::MetricsKind::kStep, sim::MetricsKind::kTracking, sim::MetricsKind::kSweep})
+    EXPECT_FALSE(MetricNames(kind).empty());
+}
+
+TEST(Objective, FilesAreStrict) {
+  const std::string good = R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
+    "penalties": [{"metric": "tilt_max_deg", "above": 30, "weight": 0.5}], "failure_penalty": 1e6})";
+  const ObjectiveSpec s = LoadObjective(WriteFile("qtune_obj_good.json", good));
+  EXPECT_EQ(s.name, "qtune_obj_good");  // the file's stem without a "name"
+  ASSERT_EQ(s.penalties.size(), 1u);
+  EXPECT_EQ(s.penalties[0].threshold, 30.0);
+  struct Case {
+    const char* text;
+    const char* message;
+  };
+  for (const Case& c : std::initializer_list<Case>{
+           {R"({"scenario": "d2", "terms": [], "failure_penalty": 1})", "'kind' must be a string"},
+           {R"({"kind": "magic", "scenario": "d2", "failure_penalty": 1})", "'kind' must be \"j\" or \"weighted_sum\""},
+           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1, "wieght": 2}],
+                "failure_penalty": 1})", "unknown key 'wieght'"},
+           {R"({"kind": "weighted_sum", "scenario": "d2", "penalties": [{"metric": "rmse", "above": 1, "below": 2,
+                "weight": 1}], "failure_penalty": 1})", "exactly one of 'above' or 'below'"},
+           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 1, "failure_penalty": 2})", "appears twice"},
+           {R"({"kind": "weighted_sum", "scenario": "d9", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 1})", "names no shipped scenario"},
+           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 0})", "failure_penalty"},
+           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "summary.worst_tilt_deg",
+                "weight": 1}], "failure_penalty": 1})", "reports no metric 'summary.worst_tilt_deg'"},
+           {R"({"kind": "j", "scenario": "s1-tuning", "terms": []})", "unknown key 'terms'"},
+       }) {
+    const std::string m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_bad.json", c.text)); });
+    EXPECT_NE(m.find(c.message), std::string::npos) << c.text << "\n -> " << m;
+    EXPECT_NE(m.find("qtune_obj_bad.json"), std::string::npos) << m;
+  }
+}
+
+TEST(TuningProblemOnAnyScenario, NamesAndCostsFollowTheObjective) {
+  const auto d2 = MakeTuningProblem("pid", "d2-rmse");
+  EXPECT_EQ(d2->Name(), "pid-pid:d2-rmse");
+  EXPECT_EQ(d2->objective().scenario().name, "d2");
+  const auto so3_d1 = MakeTuningProblem("so3", "j", "d1");
+  EXPECT_EQ(so3_d1->Name(), "pid-so3:j@d1");
+  EXPECT_EQ(MakeTuningProblem("pid")->Name(), "pid-pid");
+  // The same names through the registry a study uses.
+  EXPECT_EQ(MakeProblem("pid:d2-rmse")->Name(), "pid-pid:d2-rmse");
+  EXPECT_EQ(MakeProblem("so3:j@d1")->Name(), "pid-so3:j@d1");
+  for (const char* bad : {"pid:", "mpc:j", "pid:j@", "pid:nope", "pid:d2-rmse@s1"})
+    EXPECT_THROW(MakeProblem(bad), InvalidInput) << bad;
+  // The problem's cost of a set is the objective's.
+  const auto set = io::ResolveParameterSet("pid-pso");
+  const opt::Vector x = Eigen::Map<const opt::Vector>(set.values.data(), long(set.values.size()));
+  EXPECT_EQ(d2->Evaluate(x).cost,
+            sim::EvaluateTracking(io::DefaultPlantParams(), set, io::ShippedScenario("d2")).tracking.rmse);
+}
+
+}  // namespace
+}  // namespace qtune::problems
