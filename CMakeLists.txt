@@ -51,11 +51,14 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})  # the documents th
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 install(TARGETS qtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(EXPORT qtuneTargets NAMESPACE qtune:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qtune)
+set(QTUNE_INSTALL_PKGDATADIR ${CMAKE_INSTALL_DATADIR}/qtune/data)
 configure_package_config_file(cmake/qtuneConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfig.cmake
-                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qtune)
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qtune
+                              PATH_VARS QTUNE_INSTALL_PKGDATADIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/qtuneConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfigVersion.cmake
+              cmake/qtune_package_data_dir.cc.in
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qtune)
 
 if(QTUNE_BUILD_TESTS)

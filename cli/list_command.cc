@@ -9,7 +9,12 @@
 namespace qtune::cli {
 namespace {
 
-int RunList() {
+int RunList(bool data_dir_only) {
+  if (data_dir_only) {
+    fmt::print("{}\n", io::DataDir().string());
+    return 0;
+  }
+  fmt::print("data directory: {}\n", io::DataDir().string());
   fmt::print("controllers (--controller; the inner law of the cascade, under the common filtered PID outer loop):\n");
   for (const sim::Controller* c : sim::Controllers()) {
     const sim::ControllerInfo& info = c->Info();
@@ -43,8 +48,11 @@ int RunList() {
 }  // namespace
 
 Run SetupList(CLI::App& app) {
-  app.add_subcommand("list", "List controllers, objectives, optimizers, scenarios and published parameter sets");
-  return [] { return RunList(); };
+  CLI::App* sub =
+      app.add_subcommand("list", "List controllers, objectives, optimizers, scenarios and published parameter sets");
+  auto data_dir_only = std::make_shared<bool>(false);
+  sub->add_flag("--data-dir", *data_dir_only, "Print only the data directory in use (QTUNE_DATA_DIR or the installed one)");
+  return [data_dir_only] { return RunList(*data_dir_only); };
 }
 
 }  // namespace qtune::cli

@@ -43,6 +43,7 @@ qtune::problems::ObjectiveSpec EffortAware() {
 
 int main() {
   try {
+    std::printf("data directory: %s\n", qtune::io::DataDir().string().c_str());
     auto d1 = qtune::io::ShippedScenario("d1");
     d1.horizon = 25.0;  // the gust over [15, 18] s and 7 s of recovery
     const qtune::sim::Controller& smc = qtune::sim::FindController("smc");

@@ -1,27 +1,77 @@
 #!/usr/bin/env bash
-# Installs this build tree into a temporary prefix, builds examples/custom_study against the installed qtune
-# package (find_package(qtune), qtune:: targets), and runs it on the installed data.
+# The installed package as a user gets it: install this build tree into a prefix, MOVE the prefix (the package must
+# be relocatable), then, with the source tree and the build tree hidden (a private mount namespace puts empty
+# tmpfs over both when the system allows it; otherwise the check that every data path lies in the moved prefix
+# stands alone), build examples/custom_study against find_package(qtune), and run it and the installed CLI with no
+# QTUNE_DATA_DIR. Also: find_package(qtune COMPONENTS control) needs only control's dependencies.
 set -euo pipefail
-build_dir="$1"
-source_dir="$2"
+build_dir="$(cd "$1" && pwd)"
+source_dir="$(cd "$2" && pwd)"
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
-test -f "$work/prefix/lib/cmake/qtune/qtuneConfig.cmake"
-test -f "$work/prefix/include/qtune/opt/solver.h"
-test -f "$work/prefix/share/qtune/data/scenarios/d1.json"
-test -x "$work/prefix/bin/qtune"
-test -f "$work/prefix/share/doc/qtune/model.md"       # the documents the headers cite
-test -f "$work/prefix/share/doc/qtune/studies.md"
-test -f "$work/prefix/share/qtune/data/studies/paper.json"
+cmake --install "$build_dir" --prefix "$work/staging" > "$work/install.log"
+mv "$work/staging" "$work/moved-prefix"
+prefix="$work/moved-prefix"
+test -f "$prefix/lib/cmake/qtune/qtuneConfig.cmake"
+test -f "$prefix/include/qtune/opt/solver.h"
+test -f "$prefix/share/qtune/data/scenarios/d1.json"
+test -x "$prefix/bin/qtune"
+for doc in model.md studies.md controllers.md objectives.md architecture.md; do
+  test -f "$prefix/share/doc/qtune/$doc" || { echo "install test: $doc not installed" >&2; exit 1; }
+done
+test -f "$prefix/share/qtune/data/studies/paper.json"
 # No internal target in the exported package (qtune_build_flags carries qtune's own warning flags).
-if grep -q "qtune_build_flags" "$work/prefix/lib/cmake/qtune/"*.cmake; then
+if grep -q "qtune_build_flags" "$prefix/lib/cmake/qtune/"*.cmake; then
   echo "install test: the internal qtune_build_flags target is exported" >&2
   exit 1
 fi
-cmake -S "$source_dir/examples/custom_study" -B "$work/example" -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+cp -r "$source_dir/examples/custom_study" "$work/example-src"
+mkdir -p "$work/components-src"
+cat > "$work/components-src/CMakeLists.txt" <<'CMAKE'
+cmake_minimum_required(VERSION 3.20)
+project(components_probe LANGUAGES CXX)
+find_package(qtune REQUIRED COMPONENTS control)
+foreach(heavy Ceres NLopt SQLite3 MPI)
+  if(${heavy}_FOUND)
+    message(FATAL_ERROR "find_package(qtune COMPONENTS control) looked for ${heavy}")
+  endif()
+endforeach()
+if(NOT TARGET qtune::control)
+  message(FATAL_ERROR "qtune::control missing")
+endif()
+find_package(qtune COMPONENTS no_such_component QUIET)
+if(qtune_FOUND)
+  message(FATAL_ERROR "an unknown component was accepted")
+endif()
+CMAKE
+
+cat > "$work/hidden.sh" <<HIDDEN
+set -euo pipefail
+unset QTUNE_DATA_DIR
+cd "$work"
+# The data directory the installed CLI and an embedding program find: the moved prefix's.
+"$prefix/bin/qtune" list --data-dir > "$work/cli-data-dir.txt"
+case "\$(cat "$work/cli-data-dir.txt")" in
+  "$prefix"/*) ;;
+  *) echo "install test: the installed CLI uses \$(cat "$work/cli-data-dir.txt"), not the moved prefix" >&2; exit 1 ;;
+esac
+"$prefix/bin/qtune" list > /dev/null
+"$prefix/bin/qtune" objective --params so3-baseline --objective d2-rmse --format json > /dev/null
+cmake -S "$work/components-src" -B "$work/components" -DCMAKE_PREFIX_PATH="$prefix" > "$work/components.log"
+cmake -S "$work/example-src" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  > "$work/configure.log"
 cmake --build "$work/example" -j 2 > "$work/build.log"
-QTUNE_DATA_DIR="$work/prefix/share/qtune/data" "$work/example/custom_study"
-QTUNE_DATA_DIR="$work/prefix/share/qtune/data" "$work/prefix/bin/qtune" list > /dev/null
-echo "install test: ok"
+"$work/example/custom_study" > "$work/example.log"
+grep -q "^data directory: $prefix/" "$work/example.log" || {
+  echo "install test: the example did not use the moved prefix's data:" >&2; head -3 "$work/example.log" >&2; exit 1; }
+HIDDEN
+
+if unshare -rm true 2> /dev/null; then
+  # Empty tmpfs over the source and build trees: anything still reading them fails.
+  unshare -rm bash -c "mount -t tmpfs none '$build_dir' && mount -t tmpfs none '$source_dir' && \
+    test -z \"\$(ls -A '$source_dir')\" && bash '$work/hidden.sh'"
+  echo "install test: ok (source and build trees hidden)"
+else
+  bash "$work/hidden.sh"
+  echo "install test: ok (no mount namespace here: the trees were not hidden, the data paths were checked)"
+fi

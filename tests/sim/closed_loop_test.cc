@@ -8,6 +8,7 @@
 
 #include "qtune/control/attitude_synthesis.h"
 #include "qtune/io/data.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/sim/trajectory.h"

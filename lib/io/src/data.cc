@@ -2,6 +2,7 @@
 #include "qtune/io/json.h"
 
 #include <algorithm>
+#include <mutex>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -120,20 +121,68 @@ std::string ReadInputFile(const fs::path& file, std::string_view label) {
   return text;
 }
 
+namespace {
+
+std::mutex& PackageDataDirMutex() {
+  static std::mutex m;
+  return m;
+}
+std::string& PackageDataDir() {
+  static std::string dir;
+  return dir;
+}
+
+// <directory of the running executable>/../share/qtune/data: the installed CLI finds the data of its own prefix,
+// wherever the prefix was moved. Empty if /proc/self/exe cannot be read.
+fs::path DataDirBesideExecutable() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec || exe.empty()) return {};
+  return exe.parent_path().parent_path() / "share" / "qtune" / "data";
+}
+
+}  // namespace
+
+void SetPackageDataDir(const char* dir) {
+  std::lock_guard lock(PackageDataDirMutex());
+  PackageDataDir() = dir ? dir : "";
+}
+
+std::vector<fs::path> DataDirCandidates() {
+  std::vector<fs::path> out;
+  {
+    std::lock_guard lock(PackageDataDirMutex());
+    if (!PackageDataDir().empty()) out.emplace_back(PackageDataDir());
+  }
+  if (fs::path beside = DataDirBesideExecutable(); !beside.empty()) out.push_back(std::move(beside));
+  out.emplace_back(QTUNE_DATA_DIR_DEFAULT);
+#ifdef QTUNE_DATA_DIR_INSTALLED
+  out.emplace_back(QTUNE_DATA_DIR_INSTALLED);
+#endif
+  return out;
+}
+
 fs::path DataDir() {
   const char* env = std::getenv("QTUNE_DATA_DIR");
   if (env && !*env) throw InvalidInput("QTUNE_DATA_DIR is set but empty (unset it for the default data directory)");
-  fs::path dir = env ? fs::path(env) : fs::path(QTUNE_DATA_DIR_DEFAULT);
-#ifdef QTUNE_DATA_DIR_INSTALLED
-  // An installed library whose source tree is gone finds the data it installed.
-  if (!env && !fs::is_directory(dir)) dir = fs::path(QTUNE_DATA_DIR_INSTALLED);
-#endif
-  if (!fs::is_directory(dir)) {
-    std::error_code ec;
-    throw InvalidInput(fmt::format("data directory {} {} (set QTUNE_DATA_DIR)", dir.string(),
-                                   fs::exists(dir, ec) ? "is not a directory" : "does not exist"));
+  if (env) {
+    const fs::path dir(env);
+    if (!fs::is_directory(dir)) {
+      std::error_code ec;
+      throw InvalidInput(fmt::format("data directory {} (QTUNE_DATA_DIR) {}", CutForMessage(dir.string(), 200),
+                                     fs::exists(dir, ec) ? "is not a directory" : "does not exist"));
+    }
+    return dir;
   }
-  return dir;
+  // A data directory is one with the plant file in it (a bare share/qtune/ left by another package is not).
+  const auto candidates = DataDirCandidates();
+  for (const fs::path& dir : candidates) {
+    std::error_code ec;
+    if (fs::is_regular_file(dir / "plant" / "table2.json", ec)) return dir;
+  }
+  std::vector<std::string> tried;
+  for (const auto& dir : candidates) tried.push_back(dir.string());
+  throw InvalidInput(fmt::format("no data directory found (tried {}; set QTUNE_DATA_DIR)", fmt::join(tried, ", ")));
 }
 
 model::QuadrotorParams LoadPlantParams(const fs::path& file) {

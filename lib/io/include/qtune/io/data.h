@@ -8,15 +8,23 @@
 #include <string_view>
 #include <vector>
 
-#include "qtune/sim/shipped_controllers.h"
 #include "qtune/model/params.h"
+#include "qtune/sim/controller.h"
 #include "qtune/sim/scenario.h"
 
 namespace qtune::io {
 
-// The data directory: $QTUNE_DATA_DIR if set, else the source tree's data/ compiled in, else (an installed
-// library) <prefix>/share/qtune/data. Throws if none exists.
+// The data directory (docs/architecture.md "Data directory"): $QTUNE_DATA_DIR if set (it must exist); else the
+// first of DataDirCandidates() that holds plant/table2.json: the directory of the installed package the program
+// was built against (SetPackageDataDir), <executable's directory>/../share/qtune/data (the installed CLI, wherever
+// its prefix was moved), the source tree's data/ compiled into a build tree, the configured install location.
+// Throws qtune::InvalidInput listing what it tried. Thread-safe.
 std::filesystem::path DataDir();
+std::vector<std::filesystem::path> DataDirCandidates();
+// Called before main by the installed CMake package in every program that links qtune::io (its INTERFACE_SOURCES:
+// lib/cmake/qtune/qtune_package_data_dir.cc), with <prefix>/share/qtune/data of the prefix the package was found
+// in: so an embedding program finds the data of a relocated install with no configuration.
+void SetPackageDataDir(const char* dir);
 
 // The whole text of an input file, for every reader of qtune's inputs. `label` prefixes the messages (e.g. the
 // option name). A directory, an unopenable file, or more than kMaxInputBytes (a device such as /dev/zero) is
