@@ -120,8 +120,11 @@ class BlackBoxCost final : public ceres::CostFunction {
     const opt::Vector x = state_->ToX(parameters);
     if (jacobian == nullptr) {
       // A candidate's cost. Granted only if an accepted step could still get its Jacobian (n more evaluations).
-      if (const std::optional<double> cached = state_->cache.Find(x)) {
-        residual[0] = state_->Residual(*cached);
+      // A failed evaluation (its cost is the failure penalty) is reported to Ceres as one: the step is rejected
+      // and the trust region shrinks, rather than the penalty being read as a cost.
+      if (const std::optional<internal::KnownCost> cached = state_->cache.Find(x)) {
+        if (!cached->ok) return false;
+        residual[0] = state_->Residual(cached->cost);
         return true;
       }
       if (evaluator.remaining() < n_ + 1L) {
@@ -133,14 +136,16 @@ class BlackBoxCost final : public ceres::CostFunction {
         state_->refused = true;  // the time limit
         return false;
       }
-      state_->cache.Insert(x, e->cost);
+      state_->cache.Insert(x, *e);
+      if (e->status != opt::EvalStatus::kOk) return false;
       residual[0] = state_->Residual(e->cost);
       return true;
     }
     internal::Probes probes;
-    if (!internal::EvaluateProbes(evaluator, x, state_->fd, state_->cache, &probes)) {
-      state_->refused = true;
-      return false;
+    switch (internal::EvaluateProbes(evaluator, x, state_->fd, state_->cache, &probes)) {
+      case internal::ProbeResult::kOk: break;
+      case internal::ProbeResult::kRefused: state_->refused = true; return false;
+      case internal::ProbeResult::kFailed: return false;  // no derivative of a failed point
     }
     const double r0 = state_->Residual(probes.base_cost);
     residual[0] = r0;
@@ -199,7 +204,7 @@ void CeresRefiner::DoSolve(opt::Evaluator& evaluator, const opt::SolveOptions& o
   state.fd.range_fraction = options_.fd_range_fraction;
   state.cost_floor = options_.cost_floor;
   // A pipeline's best point has a known cost: starting there costs n evaluations, not n + 1.
-  if (evaluator.has_best()) state.cache.Insert(evaluator.best_x(), evaluator.best().cost);
+  if (evaluator.has_best()) state.cache.Insert(evaluator.best_x(), evaluator.best());
 
   const opt::Vector start = internal::StartPoint(evaluator, options);
   result->iterations = 0;

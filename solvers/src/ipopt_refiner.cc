@@ -84,7 +84,7 @@ class BoxNlp final : public Ipopt::TNLP {
   BoxNlp(opt::Evaluator* evaluator, opt::Vector start, internal::FiniteDifferenceOptions fd)
       : evaluator_(evaluator), n_(static_cast<int>(start.size())), start_(std::move(start)), fd_(fd) {
     // A pipeline's best point has a known cost: starting there costs n evaluations, not n + 1.
-    if (evaluator_->has_best()) cache_.Insert(evaluator_->best_x(), evaluator_->best().cost);
+    if (evaluator_->has_best()) cache_.Insert(evaluator_->best_x(), evaluator_->best());
   }
 
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac_g, Index& nnz_h_lag,
@@ -119,17 +119,18 @@ class BoxNlp final : public Ipopt::TNLP {
   bool eval_f(Index n, const Number* x, bool /*new_x*/, Number& obj_value) override {
     return Guard([&] {
       const opt::Vector point = Eigen::Map<const opt::Vector>(x, n);
-      if (const std::optional<double> cached = cache_.Find(point)) {
-        obj_value = *cached;
-        return true;
+      // A failed evaluation is an evaluation error to Ipopt (it backtracks the line search), not a cost.
+      if (const std::optional<internal::KnownCost> cached = cache_.Find(point)) {
+        obj_value = cached->cost;
+        return cached->ok;
       }
       // A new trial point is granted only if an accepted one could still get its gradient (n more).
       if (evaluator_->remaining() < n_ + 1L) return Refuse();
       const std::optional<opt::Evaluation> e = evaluator_->Evaluate(point);
       if (!e) return Refuse();  // the time limit
-      cache_.Insert(point, e->cost);
+      cache_.Insert(point, *e);
       obj_value = e->cost;
-      return true;
+      return e->status == opt::EvalStatus::kOk;
     });
   }
 
@@ -137,7 +138,11 @@ class BoxNlp final : public Ipopt::TNLP {
     return Guard([&] {
       const opt::Vector point = Eigen::Map<const opt::Vector>(x, n);
       internal::Probes probes;
-      if (!internal::EvaluateProbes(*evaluator_, point, fd_, cache_, &probes)) return Refuse();
+      switch (internal::EvaluateProbes(*evaluator_, point, fd_, cache_, &probes)) {
+        case internal::ProbeResult::kOk: break;
+        case internal::ProbeResult::kRefused: return Refuse();
+        case internal::ProbeResult::kFailed: return false;  // no derivative of a failed point
+      }
       for (Index j = 0; j < n; ++j) grad_f[j] = (probes.cost[j] - probes.base_cost) / probes.step[j];
       return true;
     });

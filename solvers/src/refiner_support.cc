@@ -31,16 +31,16 @@ double ProbeStep(const opt::Vector& x, const opt::Bounds& box, int j, const Fini
   return probe - x[j];
 }
 
-std::optional<double> CostCache::Find(const opt::Vector& x) const {
-  for (const auto& [point, cost] : entries_) {
-    if (point.size() == x.size() && point == x) return cost;
+std::optional<KnownCost> CostCache::Find(const opt::Vector& x) const {
+  for (const auto& [point, known] : entries_) {
+    if (point.size() == x.size() && point == x) return known;
   }
   return std::nullopt;
 }
 
-void CostCache::Insert(const opt::Vector& x, double cost) {
+void CostCache::Insert(const opt::Vector& x, KnownCost known) {
   if (capacity_ == 0 || Find(x)) return;
-  entries_.emplace_front(x, cost);
+  entries_.emplace_front(x, known);
   if (entries_.size() > capacity_) entries_.pop_back();
 }
 
@@ -48,12 +48,13 @@ long ProbeEvaluationsNeeded(const opt::Vector& x, const CostCache& cache) {
   return static_cast<long>(x.size()) + (cache.Find(x) ? 0L : 1L);
 }
 
-bool EvaluateProbes(opt::Evaluator& evaluator, const opt::Vector& x, const FiniteDifferenceOptions& options,
-                    CostCache& cache, Probes* out) {
+ProbeResult EvaluateProbes(opt::Evaluator& evaluator, const opt::Vector& x, const FiniteDifferenceOptions& options,
+                           CostCache& cache, Probes* out) {
   const int n = static_cast<int>(x.size());
-  const std::optional<double> cached = cache.Find(x);
+  const std::optional<KnownCost> cached = cache.Find(x);
+  if (cached && !cached->ok) return ProbeResult::kFailed;
   const long needed = n + (cached ? 0 : 1);
-  if (evaluator.remaining() < needed || evaluator.TimeLimitReached()) return false;
+  if (evaluator.remaining() < needed || evaluator.TimeLimitReached()) return ProbeResult::kRefused;
 
   std::vector<opt::Vector> batch;
   batch.reserve(static_cast<std::size_t>(needed));
@@ -66,15 +67,43 @@ bool EvaluateProbes(opt::Evaluator& evaluator, const opt::Vector& x, const Finit
     batch.push_back(std::move(probe));
   }
   const std::vector<opt::Evaluation> results = evaluator.EvaluateBatch(batch);
-  if (!cached && !results.empty()) cache.Insert(x, results[0].cost);
-  if (static_cast<long>(results.size()) < needed) return false;
+  if (!cached && !results.empty()) cache.Insert(x, results[0]);
+  if (static_cast<long>(results.size()) < needed) return ProbeResult::kRefused;
+  if (!cached && results[0].status != opt::EvalStatus::kOk) return ProbeResult::kFailed;
 
   const std::size_t first_probe = cached ? 0 : 1;
-  out->base_cost = cached ? *cached : results[0].cost;
+  out->base_cost = cached ? cached->cost : results[0].cost;
   out->base_was_cached = cached.has_value();
   out->cost.resize(n);
-  for (int j = 0; j < n; ++j) out->cost[j] = results[first_probe + static_cast<std::size_t>(j)].cost;
-  return true;
+  std::vector<int> failed;
+  for (int j = 0; j < n; ++j) {
+    const opt::Evaluation& e = results[first_probe + static_cast<std::size_t>(j)];
+    out->cost[j] = e.cost;
+    if (e.status != opt::EvalStatus::kOk) failed.push_back(j);
+  }
+  if (failed.empty()) return ProbeResult::kOk;
+
+  // The other side for each failed probe: a backward (or forward) difference of the same length.
+  const opt::Bounds& box = evaluator.bounds();
+  std::vector<opt::Vector> mirrors;
+  for (const int j : failed) {
+    const double mirrored = x[j] - out->step[j];
+    if (mirrored < box.lower[j] || mirrored > box.upper[j] || mirrored == x[j]) return ProbeResult::kFailed;
+    opt::Vector probe = x;
+    probe[j] = mirrored;
+    mirrors.push_back(std::move(probe));
+  }
+  if (evaluator.remaining() < static_cast<long>(mirrors.size()) || evaluator.TimeLimitReached())
+    return ProbeResult::kFailed;
+  const std::vector<opt::Evaluation> again = evaluator.EvaluateBatch(mirrors);
+  if (again.size() < mirrors.size()) return ProbeResult::kRefused;
+  for (std::size_t k = 0; k < failed.size(); ++k) {
+    if (again[k].status != opt::EvalStatus::kOk) return ProbeResult::kFailed;
+    const int j = failed[k];
+    out->step[j] = mirrors[k][j] - x[j];
+    out->cost[j] = again[k].cost;
+  }
+  return ProbeResult::kOk;
 }
 
 }  // namespace qtune::solvers::internal

@@ -43,16 +43,22 @@ double ProbeStep(const opt::Vector& x, const opt::Bounds& box, int j, const Fini
 // Costs of recently evaluated points, keyed by exact (bitwise) equality of x: the libraries ask for the cost and
 // then the derivatives at the same point (Ceres: candidate cost, then the Jacobian after acceptance; Ipopt:
 // eval_f, then eval_grad_f), and a Problem is immutable, so a repeated x has the same cost and need not be paid
-// for twice. Holds the last `capacity` points (the libraries' repeats are close together).
+// for twice. Holds the last `capacity` points (the libraries' repeats are close together), with whether the
+// evaluation succeeded (a failed one carries the failure penalty, which is not a cost to differentiate).
+struct KnownCost {
+  double cost = 0.0;
+  bool ok = true;  // EvalStatus::kOk
+};
 class CostCache {
  public:
   explicit CostCache(std::size_t capacity = 64) : capacity_(capacity) {}
-  std::optional<double> Find(const opt::Vector& x) const;
-  void Insert(const opt::Vector& x, double cost);
+  std::optional<KnownCost> Find(const opt::Vector& x) const;
+  void Insert(const opt::Vector& x, const opt::Evaluation& e) { Insert(x, {e.cost, e.status == opt::EvalStatus::kOk}); }
+  void Insert(const opt::Vector& x, KnownCost known);
 
  private:
   std::size_t capacity_;
-  std::deque<std::pair<opt::Vector, double>> entries_;  // newest first
+  std::deque<std::pair<opt::Vector, KnownCost>> entries_;  // newest first
 };
 
 // Result of one forward-difference evaluation at x.
@@ -66,11 +72,15 @@ struct Probes {
 // Evaluations needed for the probes at x: n, plus 1 unless the cost of x is cached.
 long ProbeEvaluationsNeeded(const opt::Vector& x, const CostCache& cache);
 
-// Evaluates the probes at x (and x itself unless cached) as one batch. Returns false, evaluating nothing, when
-// the evaluator cannot cover the whole batch (remaining budget or time limit); also false if the batch came back
-// short (then what was evaluated is counted, and the base cost, if evaluated, is cached). Exceptions from the
-// problem or the trace sink propagate.
-bool EvaluateProbes(opt::Evaluator& evaluator, const opt::Vector& x, const FiniteDifferenceOptions& options,
-                    CostCache& cache, Probes* out);
+// Evaluates the probes at x (and x itself unless cached) as one batch.
+//  - kRefused: the evaluator cannot cover the whole batch (remaining budget or time limit), nothing evaluated; or
+//    the batch came back short (what was evaluated is counted, and the base cost, if evaluated, is cached).
+//  - kFailed: the evaluation at x failed (its status is not ok): there is no derivative to take of a penalty.
+//  - A probe whose evaluation failed is replaced by the mirrored probe x - h_j e_j (a second batch, when inside
+//    the box and within the budget); kFailed if that is impossible or fails too (the gradient is undefined here).
+// Exceptions from the problem or the trace sink propagate.
+enum class ProbeResult { kOk, kRefused, kFailed };
+ProbeResult EvaluateProbes(opt::Evaluator& evaluator, const opt::Vector& x, const FiniteDifferenceOptions& options,
+                           CostCache& cache, Probes* out);
 
 }  // namespace qtune::solvers::internal

@@ -21,6 +21,7 @@
 #include "qtune/problems/test_functions.h"
 #include "qtune/solvers/ceres_refiner.h"
 #include "qtune/solvers/ipopt_refiner.h"
+#include "../../solvers/src/refiner_support.h"  // the probes, tested directly
 
 namespace qtune::solvers {
 namespace {
@@ -330,6 +331,64 @@ std::string CaseName(const ::testing::TestParamInfo<RefinerCase>& info) {
     if (c == '-') c = '_';
   }
   return s;
+}
+
+// A sphere whose half-space x0 > 0.5 fails (a simulation that blows up, say): the failure penalty is not a cost.
+// The constrained optimum is (0.5, 0.2), f = 0.04. Before the refiners read EvalStatus they differentiated the
+// penalty whenever a probe fell in the failing region (a gradient ~ 1e14).
+class FailingHalfSpace : public opt::Problem {
+ public:
+  std::string Name() const override { return "failing-half-space"; }
+  opt::Bounds GetBounds() const override { return {opt::Vector::Zero(2), opt::Vector::Ones(2)}; }
+  std::vector<std::string> ParameterNames() const override { return {"x0", "x1"}; }
+  double FailurePenalty() const override { return 1e6; }
+  mutable std::atomic<long> failed{0};
+
+ private:
+  opt::Evaluation DoEvaluate(const opt::Vector& x) const override {
+    opt::Evaluation e;
+    if (x[0] > 0.5) {
+      ++failed;
+      e.cost = FailurePenalty();
+      e.status = opt::EvalStatus::kSimulationFailed;
+      return e;
+    }
+    e.cost = (x[0] - 0.7) * (x[0] - 0.7) + (x[1] - 0.2) * (x[1] - 0.2);
+    return e;
+  }
+};
+
+TEST_P(GradientRefiner, AFailedEvaluationIsNotACostToDifferentiate) {
+  const std::unique_ptr<opt::Solver> solver = Make(GetParam().name);
+  const FailingHalfSpace problem;
+  const opt::SolveResult r = solver->Solve(problem, Options(120, Vec({0.3, 0.5})));
+  EXPECT_EQ(r.best.status, opt::EvalStatus::kOk);
+  EXPECT_LE(r.best_x[0], 0.5);
+  // From 0.13 at the start (0.3, 0.5). Measured: Ceres (trust region: the step is rejected) and Ipopt (line
+  // search: it backtracks on an evaluation error) both walk to the hidden boundary at about (0.5, 0.35), 0.0625,
+  // and stall there: their steps point into the failing region they cannot see. No failed point is ever taken
+  // as a best, and no penalty enters a gradient (RefinerProbes below).
+  EXPECT_LT(r.best.cost, 0.0626) << r.message;
+  EXPECT_GT(problem.failed.load(), 0);  // the failing region was met
+}
+
+TEST(RefinerProbes, AFailedProbeIsReplacedByTheMirroredOneAndAFailedBaseHasNoDerivative) {
+  const FailingHalfSpace problem;
+  opt::Evaluator evaluator(problem, 20, 1, nullptr);
+  internal::CostCache cache;
+  internal::Probes probes;
+  const opt::Vector x = Vec({0.5 - 1e-9, 0.5});
+  ASSERT_EQ(internal::EvaluateProbes(evaluator, x, {}, cache, &probes), internal::ProbeResult::kOk);
+  EXPECT_LT(probes.step[0], 0.0);  // the backward difference
+  const double dfdx0 = (probes.cost[0] - probes.base_cost) / probes.step[0];
+  EXPECT_NEAR(dfdx0, 2.0 * (x[0] - 0.7), 1e-5);
+  EXPECT_NEAR((probes.cost[1] - probes.base_cost) / probes.step[1], 2.0 * (0.5 - 0.2), 1e-5);
+  EXPECT_EQ(evaluator.used(), 4);  // base, two probes, one mirror
+  // At a failing point: no derivative, and the cached failure is not re-evaluated.
+  const opt::Vector bad = Vec({0.75, 0.5});
+  EXPECT_EQ(internal::EvaluateProbes(evaluator, bad, {}, cache, &probes), internal::ProbeResult::kFailed);
+  EXPECT_EQ(internal::EvaluateProbes(evaluator, bad, {}, cache, &probes), internal::ProbeResult::kFailed);
+  EXPECT_EQ(evaluator.used(), 4 + 3);
 }
 
 INSTANTIATE_TEST_SUITE_P(Ceres, GradientRefiner,
