@@ -58,10 +58,12 @@ void BM_ObjectiveEvaluation_Pid(benchmark::State& state) { RunObjective(state, "
 void BM_ObjectiveEvaluation_Lqr(benchmark::State& state) { RunObjective(state, "lqr", "lqr-pso"); }
 void BM_ObjectiveEvaluation_Hinf(benchmark::State& state) { RunObjective(state, "hinf", "hinf-pso"); }
 void BM_ObjectiveEvaluation_Smc(benchmark::State& state) { RunObjective(state, "smc", "smc-pso"); }
+void BM_ObjectiveEvaluation_So3(benchmark::State& state) { RunObjective(state, "so3", "so3-baseline"); }
 BENCHMARK(BM_ObjectiveEvaluation_Pid)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectiveEvaluation_Lqr)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectiveEvaluation_Hinf)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ObjectiveEvaluation_Smc)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ObjectiveEvaluation_So3)->Unit(benchmark::kMillisecond);
 
 // 2. The solver's own cost: a whole run on sphere-12 (a few ns per evaluation), population 30, budget 30 * 50,
 // one thread. Time per run includes the 1,500 sphere evaluations and the Evaluator's bookkeeping (an upper
