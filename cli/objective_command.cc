@@ -55,6 +55,10 @@ int RunObjective(const ObjectiveOptions& o) {
     for (const auto& t : spec.terms) parts[t.metric] = part(t.metric);
     for (const auto& p : spec.penalties) parts[p.metric] = part(p.metric);
   }
+  if (spec.flip_margin) {
+    parts["flip_margin"] = part("flip_margin");
+    parts["margin_penalty"] = part("margin_penalty");
+  }
   json doc = {{"controller", std::string(set.controller_name())},
               {"parameters", set.name},
               {"objective_name", spec.name},

@@ -13,6 +13,7 @@
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/io/json.h"
+#include "qtune/sim/envelope.h"
 
 namespace qtune::problems {
 
@@ -171,6 +172,25 @@ std::vector<std::string> MetricNames(sim::MetricsKind kind) {
 void ObjectiveSpec::Validate() const {
   Require(!name.empty(), "objective", "needs a name");
   RequirePositive(failure_penalty, fmt::format("objective {}: failure_penalty", name));
+  if (flip_margin) {
+    const FlipMarginPenalty& f = *flip_margin;
+    const std::string what = fmt::format("objective {}: flip_margin", name);
+    RequirePositive(f.s_target, what + ".s_target");
+    RequireNonNegative(f.lambda, what + ".lambda_margin");
+    RequireFormat(std::isfinite(f.scale_max) && f.scale_max >= f.s_target && f.scale_max <= 1e6, what + ".scale_max",
+                  "must be in [s_target, 1e6], got {}", f.scale_max);
+    sim::EnvelopeOptions o;
+    o.azimuth_step_deg = f.azimuth_step_deg;
+    o.rel_tol = f.rel_tol;
+    o.scale_max = f.scale_max;
+    o.check_points = 0;
+    o.edge_tol_deg = std::min(o.edge_tol_deg, f.azimuth_step_deg);
+    try {
+      o.Validate();
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(fmt::format("{}: {}", what, e.what()));
+    }
+  }
   if (kind == Kind::kJ) {
     try {
       weights.Validate();
@@ -250,7 +270,7 @@ ObjectiveSpec LoadObjective(const std::string& file) {
   if (kind == "j") {
     OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "w_position", "w_attitude",
                  "lambda_iae", "lambda_overshoot", "lambda_settling", "lambda_rate", "overshoot_bar_pct",
-                 "settling_bar_s", "failure_penalty"}, file);
+                 "settling_bar_s", "failure_penalty", "flip_margin"}, file);
     s.kind = ObjectiveSpec::Kind::kJ;
     s.weights.w_position = Vec3(j, "w_position", file);
     s.weights.w_attitude = Vec3(j, "w_attitude", file);
@@ -262,7 +282,7 @@ ObjectiveSpec LoadObjective(const std::string& file) {
     s.weights.settling_bar = Number(j, "settling_bar_s", file);
   } else if (kind == "weighted_sum") {
     OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "terms", "penalties",
-                 "failure_penalty"}, file);
+                 "failure_penalty", "flip_margin"}, file);
     s.kind = ObjectiveSpec::Kind::kWeightedSum;
     for (const char* list : {"terms", "penalties"}) {
       if (!j.contains(list)) continue;
@@ -292,6 +312,20 @@ ObjectiveSpec LoadObjective(const std::string& file) {
   } else {
     throw InvalidInput(fmt::format("{}: 'kind' must be \"j\" or \"weighted_sum\", got '{}'", file,
                                    CutForMessage(kind)));
+  }
+  if (j.contains("flip_margin")) {
+    const json& f = j["flip_margin"];
+    const std::string where = file + ": flip_margin";
+    if (!f.is_object()) throw InvalidInput(fmt::format("{}: must be an object", where));
+    OnlyKeys(f, {"s_target", "lambda_margin", "scenario", "azimuth_step_deg", "rel_tol", "scale_max"}, where);
+    FlipMarginPenalty p;
+    p.s_target = Number(f, "s_target", where);
+    p.lambda = Number(f, "lambda_margin", where);
+    p.scenario = String(f, "scenario", where);
+    p.azimuth_step_deg = Number(f, "azimuth_step_deg", where);
+    p.rel_tol = Number(f, "rel_tol", where);
+    p.scale_max = Number(f, "scale_max", where);
+    s.flip_margin = p;
   }
   s.name = j.contains("name") ? String(j, "name", file) : std::filesystem::path(file).stem().string();
   if (j.contains("description")) s.description = String(j, "description", file);
@@ -339,6 +373,12 @@ BoundObjective::BoundObjective(ObjectiveSpec spec, sim::Scenario scenario)
     : spec_(std::move(spec)), scenario_(std::move(scenario)) {
   spec_.Validate();
   scenario_.Validate();
+  if (spec_.flip_margin) {
+    sim::Scenario margin = io::ResolveScenario(spec_.flip_margin->scenario);
+    RequireFormat(margin.metrics == sim::MetricsKind::kSweep, fmt::format("objective {}: flip_margin.scenario", spec_.name),
+                  "must be a sweep scenario (d3), got {} ({})", margin.name, KindName(margin.metrics));
+    margin_scenario_ = std::move(margin);
+  }
   if (spec_.kind == ObjectiveSpec::Kind::kJ) {
     RequireFormat(scenario_.metrics == sim::MetricsKind::kStep, fmt::format("objective {}", spec_.name),
                   "J is defined on step scenarios (s1-tuning, s1, d1), not on {} ({})", scenario_.name,
@@ -366,6 +406,32 @@ std::optional<opt::EvalStatus> FailureOf(const sim::SynthesisInfo& synthesis, co
 }  // namespace
 
 opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const {
+  opt::Evaluation out = EvaluateBase(plant, set);
+  if (!spec_.flip_margin || out.status != opt::EvalStatus::kOk) return out;
+  // The coarse envelope, on this thread (the Evaluator parallelizes over candidates).
+  const FlipMarginPenalty& f = *spec_.flip_margin;
+  sim::EnvelopeOptions o;
+  o.azimuth_step_deg = f.azimuth_step_deg;
+  o.rel_tol = f.rel_tol;
+  o.scale_max = f.scale_max;
+  o.check_points = 0;
+  o.threads = 1;
+  o.edge_tol_deg = std::min(o.edge_tol_deg, f.azimuth_step_deg);
+  const sim::EnvelopeResult envelope = sim::EvaluateEnvelope(plant, set, *margin_scenario_, o);
+  if (envelope.synthesis.performed && !envelope.synthesis.ok) {
+    out.status = opt::EvalStatus::kSynthesisFailed;
+    out.cost = spec_.failure_penalty;
+    return out;
+  }
+  const double margin = envelope.margin.value_or(f.scale_max);
+  const double penalty = f.lambda * std::max(0.0, f.s_target - margin);
+  out.cost += penalty;
+  out.metrics.Set("flip_margin", margin);
+  out.metrics.Set("margin_penalty", penalty);
+  return out;
+}
+
+opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const {
   opt::Evaluation out;
   out.cost = spec_.failure_penalty;
   auto fail = [&](opt::EvalStatus status) {
@@ -429,7 +495,7 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
     const auto value = v ? v : spec_.terms[i].undefined;
     if (!value) return fail(opt::EvalStatus::kMetricUndefined);
     total += spec_.terms[i].weight * *value;
-    if (out.metrics.size() < opt::Metrics::kCapacity && spec_.terms[i].metric.size() <= opt::Metrics::kMaxNameLength)
+    if (out.metrics.size() < opt::Metrics::kCapacity - 2 && spec_.terms[i].metric.size() <= opt::Metrics::kMaxNameLength)
       out.metrics.Set(spec_.terms[i].metric, *value);
   }
   for (std::size_t i = 0; i < spec_.penalties.size(); ++i) {
@@ -439,7 +505,7 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
     if (!value) return fail(opt::EvalStatus::kMetricUndefined);
     const double excess = p.side == MetricPenalty::Side::kAbove ? *value - p.threshold : p.threshold - *value;
     total += p.weight * std::max(0.0, excess);
-    if (out.metrics.size() < opt::Metrics::kCapacity && p.metric.size() <= opt::Metrics::kMaxNameLength)
+    if (out.metrics.size() < opt::Metrics::kCapacity - 2 && p.metric.size() <= opt::Metrics::kMaxNameLength)
       out.metrics.Set(p.metric, *value);
   }
   if (!std::isfinite(total)) return fail(opt::EvalStatus::kSimulationFailed);

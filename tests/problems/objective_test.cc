@@ -12,6 +12,7 @@
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/problems/tuning.h"
+#include "qtune/sim/envelope.h"
 
 namespace qtune::problems {
 namespace {
@@ -134,7 +135,7 @@ TEST(Objective, MisuseIsRejectedWhenTheObjectiveIsBound) {
   EXPECT_THROW(BoundObjective(spec, io::ShippedScenario("d2")), InvalidInput);
   spec.terms.clear();
   EXPECT_THROW(BoundObjective(spec, io::ShippedScenario("d2")), InvalidInput);  // nothing to minimize
-  EXPECT_NE(MessageOf([] { ResolveObjective("nope"); }).find("shipped: d2-rmse, d3-worst-tilt, j"),
+  EXPECT_NE(MessageOf([] { ResolveObjective("nope"); }).find("shipped: d2-rmse, d3-worst-tilt, j, j-robust"),
             std::string::npos);
   // Every metric name of every kind is read from its evaluation (the catalogue has no dangling entry).
   for (const auto kind : {sim::MetricsKind::kStep, sim::MetricsKind::kTracking, sim::MetricsKind::kSweep})
@@ -173,6 +174,43 @@ TEST(Objective, FilesAreStrict) {
     EXPECT_NE(m.find(c.message), std::string::npos) << c.text << "\n -> " << m;
     EXPECT_NE(m.find("qtune_obj_bad.json"), std::string::npos) << m;
   }
+}
+
+TEST(Objective, TheFlipMarginPenaltyIsTheCoarseEnvelopesShortfall) {
+  const auto plant = io::DefaultPlantParams();
+  const ObjectiveSpec robust = ResolveObjective("j-robust");
+  ASSERT_TRUE(robust.flip_margin.has_value());
+  const BoundObjective objective(robust, io::ShippedScenario("s1-tuning"));
+  const auto set = io::ResolveParameterSet("pid-pso");
+  const opt::Evaluation e = objective.Evaluate(plant, set);
+  ASSERT_EQ(e.status, opt::EvalStatus::kOk);
+  // The same envelope computed independently through the envelope API, and J through the J-only objective.
+  sim::EnvelopeOptions o;
+  o.azimuth_step_deg = 45.0;
+  o.rel_tol = 1e-2;
+  o.scale_max = 50.0;
+  o.check_points = 0;
+  const sim::EnvelopeResult envelope = sim::EvaluateEnvelope(plant, set, io::ShippedScenario("d3"), o);
+  ASSERT_TRUE(envelope.margin.has_value());
+  const double j = EvaluateObjective(plant, set, io::ShippedScenario("s1-tuning")).cost;
+  EXPECT_EQ(e.metrics.At("flip_margin"), *envelope.margin);
+  EXPECT_EQ(e.cost, j + 2.0 * std::max(0.0, 5.0 - *envelope.margin));
+  ASSERT_LT(*envelope.margin, 5.0);  // PID-PSO's margin is about 3.2-3.5: the penalty is active
+  // A target below the margin costs nothing extra.
+  ObjectiveSpec lenient = robust;
+  lenient.flip_margin->s_target = 1.0;
+  EXPECT_EQ(BoundObjective(lenient, io::ShippedScenario("s1-tuning")).Evaluate(plant, set).cost, j);
+  // Misuse: a step scenario for the envelope, a scale_max below the target, a bad azimuth step.
+  ObjectiveSpec bad = robust;
+  bad.flip_margin->scenario = "s1";
+  EXPECT_NE(MessageOf([&] { BoundObjective(bad, io::ShippedScenario("s1-tuning")); }).find("must be a sweep scenario"),
+            std::string::npos);
+  bad = robust;
+  bad.flip_margin->scale_max = 2.0;
+  EXPECT_THROW(bad.Validate(), InvalidInput);
+  bad = robust;
+  bad.flip_margin->azimuth_step_deg = 7.0;
+  EXPECT_THROW(bad.Validate(), InvalidInput);
 }
 
 TEST(TuningProblemOnAnyScenario, NamesAndCostsFollowTheObjective) {

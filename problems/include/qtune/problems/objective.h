@@ -72,6 +72,20 @@ struct MetricPenalty {
   std::optional<double> undefined;
 };
 
+// A penalty on a too small flip margin (docs/objectives.md "Robust objectives"), added to either kind:
+//   lambda * max(0, s_target - s_min),
+// s_min the margin of a coarse flip-robustness envelope (qtune/sim/envelope.h) of the candidate on `scenario` (a
+// sweep scenario, whose disturbance is the unit of scale): azimuths every azimuth_step_deg, bisection to rel_tol,
+// no monotonicity check; a candidate stable up to scale_max in every direction has s_min = scale_max.
+struct FlipMarginPenalty {
+  double s_target = 4.0;          // > 0, the margin wanted
+  double lambda = 1.0;            // >= 0, cost per unit of margin missing
+  std::string scenario = "d3";    // a shipped sweep scenario
+  double azimuth_step_deg = 45.0;
+  double rel_tol = 1e-2;
+  double scale_max = 50.0;        // >= s_target
+};
+
 struct ObjectiveSpec {
   enum class Kind { kJ, kWeightedSum };
   std::string name = "j";  // e.g. "j", "d2-rmse": part of the tuning problem's name
@@ -82,6 +96,7 @@ struct ObjectiveSpec {
   std::vector<MetricTerm> terms;         // kWeightedSum: at least one term or penalty, at most 12 in all
   std::vector<MetricPenalty> penalties;  // kWeightedSum
   double failure_penalty = 1e6;          // cost of a failed candidate, > 0
+  std::optional<FlipMarginPenalty> flip_margin;  // either kind
   // Checks names, weights, counts and the failure penalty (not the metrics, which depend on the scenario).
   void Validate() const;
 };
@@ -105,7 +120,8 @@ class BoundObjective {
   // exist for the scenario's kind (naming the known ones).
   BoundObjective(ObjectiveSpec spec, sim::Scenario scenario);
   // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status and
-  // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls").
+  // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls"; with a flip
+  // margin penalty also "flip_margin" and "margin_penalty").
   opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const;
   const ObjectiveSpec& spec() const { return spec_; }
   const sim::Scenario& scenario() const { return scenario_; }
@@ -113,8 +129,10 @@ class BoundObjective {
   struct Accessor;  // how a metric is read from an evaluation (objective.cc)
 
  private:
+  opt::Evaluation EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const;
   ObjectiveSpec spec_;
   sim::Scenario scenario_;
+  std::optional<sim::Scenario> margin_scenario_;
   std::vector<const Accessor*> term_metrics_, penalty_metrics_;
 };
 
