@@ -158,6 +158,21 @@ inline ProblemChoice ProblemFor(std::string_view command, const std::string& con
   return c;
 }
 
+// The options ProblemFor reads, for optimize and compare.
+inline void AddProblemOptions(CLI::App* sub, std::string* controller, std::string* objective, std::string* scenario,
+                              std::string* problem) {
+  sub->add_option("--controller", *controller, "A controller (qtune list): tune its family")->check(NonEmpty());
+  sub->add_option("--objective", *objective,
+                  "Objective: a shipped name (j, d2-rmse, ...: qtune list) or a file (default j)")
+      ->check(NonEmpty());
+  sub->add_option("--scenario", *scenario, "Scenario to tune on (default: the objective's own; a name or a file)")
+      ->check(NonEmpty());
+  sub->add_option("--problem", *problem,
+                  "Instead of --controller: a test function sphere|rosenbrock|rastrigin|ackley[-N], or "
+                  "C:OBJECTIVE[@SCENARIO]")
+      ->check(NonEmpty());
+}
+
 // Whether `arg` names a shipped scenario (not a file).
 inline bool IsShippedScenarioName(const std::string& arg) {
   return arg.find('/') == std::string::npos && !arg.ends_with(".json");

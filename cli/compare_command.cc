@@ -151,14 +151,7 @@ int RunCompare(const CompareOptions& o) {
 Run SetupCompare(CLI::App& app) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* sub = app.add_subcommand("compare", "Run several optimizers on one problem with the same budget and seed");
-  sub->add_option("--controller", o->controller, "A controller (qtune list): tune its family")->check(NonEmpty());
-  sub->add_option("--objective", o->objective, "Objective: a shipped name (j, d2-rmse, ...: qtune list) or a file (default j)")
-      ->check(NonEmpty());
-  sub->add_option("--scenario", o->scenario, "Scenario to tune on (default: the objective's own; a name or a file)")
-      ->check(NonEmpty());
-  sub->add_option("--problem", o->problem,
-                  "Instead of --controller: a test function sphere|rosenbrock|rastrigin|ackley[-N], or C:OBJECTIVE[@SCENARIO]")
-      ->check(NonEmpty());
+  AddProblemOptions(sub, &o->controller, &o->objective, &o->scenario, &o->problem);
   sub->add_option("--optimizers", o->optimizers, "Comma-separated, e.g. rcga,pso,nlopt:crs2,pso+bobyqa")->required();
   sub->add_option("--budget", o->budget, "Evaluations per optimizer (default: Sec. 2.5.3)")
       ->check(IntegerIn(1, kMaxBudget));

@@ -131,14 +131,7 @@ int RunOptimize(const OptimizeOptions& o) {
 Run SetupOptimize(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* sub = app.add_subcommand("optimize", "Tune a controller configuration (or minimize a test function)");
-  sub->add_option("--controller", o->controller, "A controller (qtune list): tune its family")->check(NonEmpty());
-  sub->add_option("--objective", o->objective, "Objective: a shipped name (j, d2-rmse, ...: qtune list) or a file (default j)")
-      ->check(NonEmpty());
-  sub->add_option("--scenario", o->scenario, "Scenario to tune on (default: the objective's own; a name or a file)")
-      ->check(NonEmpty());
-  sub->add_option("--problem", o->problem,
-                  "Instead of --controller: a test function sphere|rosenbrock|rastrigin|ackley[-N], or C:OBJECTIVE[@SCENARIO]")
-      ->check(NonEmpty());
+  AddProblemOptions(sub, &o->controller, &o->objective, &o->scenario, &o->problem);
   sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)")
       ->check(IntegerIn(1, kMaxBudget));

@@ -1,6 +1,7 @@
 // qtune sweep --controller pid|lqr|hinf|smc --params FILE|NAME [--azimuth-step DEG] [--disturbance-scale S]
 //             [--scenario d3|FILE] [--format table|json] [--quiet]
 #include <cmath>
+#include <chrono>
 #include <cstdio>
 #include <optional>
 
@@ -46,8 +47,18 @@ int RunSweep(const SweepOptions& o) {
   }
   const model::QuadrotorParams plant = PlantFor(o.plant);
   const double step = o.azimuth_step.value_or(scenario.azimuth_step_deg);
+  // Progress: at most one line a second, and the last azimuth's (a 0.4 s sweep prints one line, not 24).
+  const long total = std::lround(360.0 / step);
+  long done = 0;
+  const auto start = std::chrono::steady_clock::now();
+  double last_line = -1.0;
   auto progress = [&](const sim::AzimuthMetrics& m) {
-    if (!o.quiet) fmt::print(stderr, "sweep: azimuth {:>5} deg: {}\n", m.azimuth_deg, sim::D3ClassName(m.cls));
+    ++done;
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (o.quiet || (done < total && last_line >= 0.0 && t - last_line < 1.0) || (done < total && t < 1.0)) return;
+    last_line = t;
+    fmt::print(stderr, "sweep: {}/{} azimuths, {:.1f} s elapsed (azimuth {} deg: {})\n", done, total, t,
+               m.azimuth_deg, sim::D3ClassName(m.cls));
   };
   const sim::SweepEvaluation e = sim::EvaluateSweep(plant, set, scenario, step, o.disturbance_scale, progress);
   json doc = {{"scenario", scenario.name},

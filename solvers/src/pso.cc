@@ -66,7 +66,7 @@ void Pso::DoSolve(opt::Evaluator& evaluator, const opt::SolveOptions& options,
   int g = GlobalBest(best_cost);
   long iteration = 0;
   auto report = [&] {
-    evaluator.ReportIteration(iteration, fmt::format("pso iteration; swarm best {}", best_cost[g]));
+    evaluator.ReportIteration(iteration, "pso iteration");  // the swarm best is the run's best: the record has it
     result->iterations = iteration + 1;
   };
   report();

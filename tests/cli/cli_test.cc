@@ -328,10 +328,12 @@ TEST_F(Cli, SweepTableWithProgressOnStderr) {
   const Result r = Run({"sweep", "--controller", "smc", "--params", "smc-pso", "--azimuth-step", "180"});
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("d3"), std::string::npos);
-  EXPECT_EQ(r.out.find("sweep: azimuth"), std::string::npos) << "progress must not go to stdout";
+  EXPECT_EQ(r.out.find("azimuths, "), std::string::npos) << "progress must not go to stdout";
+  // At most one line a second, and always the last azimuth's: a sweep under a second prints one line.
   const auto progress = Lines(r.err);
-  ASSERT_EQ(progress.size(), 2u) << r.err;
-  for (const auto& line : progress) EXPECT_EQ(line.rfind("sweep: azimuth", 0), 0u) << line;
+  ASSERT_GE(progress.size(), 1u) << r.err;
+  ASSERT_LE(progress.size(), 2u) << r.err;
+  EXPECT_EQ(progress.back().rfind("sweep: 2/2 azimuths, ", 0), 0u) << progress.back();
 }
 
 // ---------------------------------------------------------------------------------------------------------------

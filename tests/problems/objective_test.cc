@@ -10,6 +10,7 @@
 #include <string>
 
 #include "qtune/core/error.h"
+#include "../support/message_of.h"
 #include "qtune/io/data.h"
 #include "qtune/problems/tuning.h"
 #include "qtune/sim/envelope.h"
@@ -17,14 +18,7 @@
 namespace qtune::problems {
 namespace {
 
-std::string MessageOf(auto&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+using qtune::testing::MessageOf;
 
 std::string WriteFile(const std::string& name, const std::string& text) {
   const std::string file = ::testing::TempDir() + "/" + name;

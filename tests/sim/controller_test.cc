@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "qtune/core/error.h"
+#include "../support/message_of.h"
 #include "qtune/io/data.h"
 #include "qtune/sim/controller_plugin.h"
 #include "qtune/sim/evaluate.h"
@@ -18,14 +19,7 @@ namespace {
 
 using Values = std::vector<std::pair<std::string, double>>;
 
-std::string MessageOf(auto&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+using qtune::testing::MessageOf;
 
 TEST(ControllerRegistry, ShipsThePapersFourThenSo3) {
   const auto names = ControllerNames();

@@ -27,9 +27,38 @@ void CsvTraceSink::OnEvaluation(const TraceRow& r) {
   std::fflush(out_);  // an interrupted run loses nothing it finished
 }
 
+double ProgressSink::Elapsed() const {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+}
+
+void ProgressSink::Line(long used, double best, std::string_view note) {
+  const double t = Elapsed();
+  last_line_s_ = t;
+  std::string eta = "ETA -";
+  if (used > 0 && used < budget_) eta = fmt::format("ETA {:.0f} s", t / double(used) * double(budget_ - used));
+  if (used >= budget_) eta = "budget used";
+  fmt::print(out_, "{}: {}/{} evaluations ({:.0f} %), best {:.6g}, {:.1f} s elapsed, {}{}{}\n", label_, used, budget_,
+             budget_ > 0 ? 100.0 * double(used) / double(budget_) : 0.0, best, t, eta, note.empty() ? "" : "; ",
+             note);
+  std::fflush(out_);
+}
+
+void ProgressSink::OnEvaluation(const TraceRow& row) {
+  // Solvers without iteration records (NLopt) still show progress, at the same rate.
+  if (last_line_s_ >= 0.0 && Elapsed() - last_line_s_ < interval_s_) return;
+  if (last_line_s_ < 0.0 && Elapsed() < interval_s_) return;
+  Line(row.index + 1, row.best_cost, "");
+}
+
 void ProgressSink::OnIteration(const IterationRecord& r) {
-  fmt::print(out_, "{}: iteration {}, evaluations {}/{}, best {:.6g}{}{}\n", label_, r.iteration, r.evaluations_used,
-             budget_, r.best_cost, r.note.empty() ? "" : ", ", r.note);
+  if (last_line_s_ >= 0.0 && Elapsed() - last_line_s_ < interval_s_) return;
+  Line(r.evaluations_used, r.best_cost, r.note);
+}
+
+void ProgressSink::OnFinish(const SolveResult& r) {
+  fmt::print(out_, "{}: done: {} evaluations in {:.1f} s, best {:.6g} ({})\n", label_, r.evaluations, r.wall_time_s,
+             r.best.cost, TerminationName(r.termination));
+  std::fflush(out_);
 }
 
 void TeeSink::OnEvaluation(const TraceRow& r) {

@@ -14,7 +14,7 @@
 // of 30.
 //
 // Every batch (the initial swarm is iteration 0) is reported through Evaluator::ReportIteration with the note
-// "pso iteration; swarm best <J(b_g)>"; SolveResult::iterations counts them.
+// "pso iteration" (the record carries the swarm best, which is the run's best); SolveResult::iterations counts them.
 // Determinism: one engine seeded from SolveOptions::seed, all draws on the calling thread, in a fixed order
 // (initial positions, initial velocities, then per iteration, particle and component: r1, r2).
 #pragma once
