@@ -493,6 +493,15 @@ TEST_F(ScenarioFileErrors, TheBaseScenarioIsValid) {
   EXPECT_EQ(fixture.horizon, 4.0);
 }
 
+TEST_F(ScenarioFileErrors, NoByteAfterANulIsIgnored) {
+  // nlohmann's lexer reads a NUL as the end of the input: a valid file followed by "\0garbage" was accepted
+  // whole, by every reader. Now the NUL is an error naming its offset.
+  const std::string text = ReadInputFile(kFixtures / "params" / "smc-custom.json", "fixture");
+  const fs::path nul = Write("nul.json", text + std::string(1, '\0') + "garbage");
+  ExpectInvalid([&] { LoadParameterSet(nul); }, {nul.string(), "a NUL byte at offset " + std::to_string(text.size())});
+  ExpectInvalid([&] { LoadScenario(Write("nul2.json", std::string(kS1) + std::string(1, '\0'))); }, {"NUL byte"});
+}
+
 TEST_F(ScenarioFileErrors, DeepNestingIsRejectedAtTheDepthLimit) {
   // 4 MiB of '[' (the corpus had 60 MiB: 30 s and 4.6 GB before a rejection, and a stack overflow when
   // a message serialized such a value): every reader stops at 64 levels, in one line naming the file.

@@ -14,6 +14,10 @@ namespace qtune::io {
 using nlohmann::json;
 
 json ParseJsonStrict(const std::string& text, const std::string& where) {
+  // nlohmann's lexer takes a NUL byte for the end of the input, so whatever follows one would be ignored. A NUL
+  // inside a string is rejected by the parser itself; anywhere else it is rejected here, so no byte is skipped.
+  if (const auto nul = text.find('\0'); nul != std::string::npos)
+    throw InvalidInput(fmt::format("{}: a NUL byte at offset {} (not a JSON text)", where, nul));
   std::vector<std::set<std::string>> keys;
   const json::parser_callback_t check = [&](int depth, json::parse_event_t event, json& parsed) {
     if (depth > kMaxJsonDepth)
