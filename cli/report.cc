@@ -172,6 +172,28 @@ void PrintComparison(std::FILE* out, const json& ours, const json& paper) {
 }
 
 namespace {
+
+// The unit of a reported metric, by its name (docs/model.md section 4); "" for none.
+std::string_view UnitOf(std::string_view key) {
+  if (key.ends_with("_pct")) return "%";
+  if (key.ends_with("_deg")) return "deg";
+  if (key.ends_with("_time") || key.ends_with("_time_output_grid") || key == "t_end") return "s";
+  if (key == "rmse" || key == "mae" || key == "wind_rmse" || key == "wind_max_error" ||
+      key.starts_with("recovery_threshold"))
+    return "m";
+  if (key == "iae") return "m s";
+  if (key == "ise") return "m^2 s";
+  if (key == "effort" || key.starts_with("effort_diff")) return "N^2 s";
+  if (key == "effort_normalized") return "s";
+  if (key.ends_with("_max") || key == "omega_rms") return "rad/s";
+  return "";
+}
+
+// "key [unit]" for column headers.
+std::string WithUnit(std::string_view key, std::string_view unit) {
+  return unit.empty() ? std::string(key) : fmt::format("{} [{}]", key, unit);
+}
+
 void PrintSimulation(std::FILE* out, const json& sim) {
   if (sim["status"] == "not_run") {
     fmt::print(out, "simulation: not run\n");
@@ -197,18 +219,20 @@ void PrintStepTable(std::FILE* out, const json& ours) {
   PrintSynthesis(out, ours);
   PrintSimulation(out, ours["simulation"]);
   const char* keys[] = {"rise_time", "settling_time", "overshoot_pct", "sse", "iae", "itae"};
+  // Positions in m, angles in rad: the error integrals take the channel's unit.
+  const char* units[] = {"s", "s", "%", "m|rad", "m s|rad s", "m s^2|rad s^2"};
   fmt::print(out, "\n{:<10}", "channel");
-  for (const char* k : keys) fmt::print(out, " {:>14}", k);
+  for (int i = 0; i < 6; ++i) fmt::print(out, " {:>18}", WithUnit(keys[i], units[i]));
   fmt::print(out, "\n");
   auto row = [&](const std::string& name, const json& m) {
     fmt::print(out, "{:<10}", name);
-    for (const char* k : keys) fmt::print(out, " {:>14}", m.contains(k) ? Cell(m[k]) : "");
+    for (const char* k : keys) fmt::print(out, " {:>18}", m.contains(k) ? Cell(m[k]) : "");
     fmt::print(out, "\n");
   };
   for (const auto& [name, m] : ours["channels"].items()) row(name, m);
   row("position", ours["position"]);
   row("attitude", ours["attitude"]);
-  fmt::print(out, "\nomega_rms {} rad/s, saturation {} %, effort {}, normalized effort {} s\n",
+  fmt::print(out, "\nomega_rms {} rad/s, saturation {} %, effort {} N^2 s, normalized effort {} s\n",
              Cell(ours["omega_rms"]), Cell(ours["saturation_pct"]), Cell(ours["effort"]),
              Cell(ours["effort_normalized"]));
 }
@@ -219,7 +243,7 @@ void PrintTrackingTable(std::FILE* out, const json& ours) {
   fmt::print(out, "\n");
   for (const auto& [key, value] : ours.items()) {
     if (!value.is_number() && !value.is_null()) continue;  // names and nested objects are printed elsewhere
-    fmt::print(out, "{:<20} {:>12}\n", key, Cell(value, 6));
+    fmt::print(out, "{:<32} {:>12} {}\n", key, Cell(value, 6), UnitOf(key));
   }
 }
 
@@ -228,19 +252,19 @@ void PrintSweepTable(std::FILE* out, const json& ours) {
   if (ours["azimuths"].empty()) return;  // nothing was simulated (failed synthesis)
   const char* keys[] = {"tilt_max_deg", "excursion_max_deg", "rate_rp_max", "r_max", "effort_diff",
                         "saturation_pct", "recovery_time"};
-  fmt::print(out, "{:>7}", "azimuth");
-  for (const char* k : keys) fmt::print(out, " {:>17}", k);
+  fmt::print(out, "{:>13}", "azimuth [deg]");
+  for (const char* k : keys) fmt::print(out, " {:>25}", WithUnit(k, UnitOf(k)));
   fmt::print(out, "  {:<20} {}\n", "class", "simulation");
   for (const auto& a : ours["azimuths"]) {
-    fmt::print(out, "{:>7}", Cell(a["azimuth_deg"]));
-    for (const char* k : keys) fmt::print(out, " {:>17}", Cell(a[k]));
+    fmt::print(out, "{:>13}", Cell(a["azimuth_deg"]));
+    for (const char* k : keys) fmt::print(out, " {:>25}", Cell(a[k]));
     fmt::print(out, "  {:<20} {}\n", a["class"].get<std::string>(), a["simulation"]["status"].get<std::string>());
   }
   fmt::print(out, "\n");
   const json& s = ours["summary"];
   for (const auto& [key, value] : s.items()) {
     if (key == "sectors") continue;
-    fmt::print(out, "{:<24} {:>12}\n", key, Cell(value, 6));
+    fmt::print(out, "{:<26} {:>12} {}\n", key, Cell(value, 6), UnitOf(key));
   }
   fmt::print(out, "sectors:");
   for (const auto& sec : s["sectors"]) {

@@ -324,6 +324,21 @@ TEST_F(Cli, SweepJsonFourAzimuths) {
   EXPECT_FALSE(j.contains("published"));
 }
 
+TEST_F(Cli, TablesForPeopleCarryUnits) {
+  const Result s1 = Run({"evaluate", "--params", "pid-pso", "--scenario", "s1"});
+  ASSERT_EQ(s1.code, 0) << s1.err;
+  for (const char* h : {"rise_time [s]", "settling_time [s]", "overshoot_pct [%]", "iae [m s|rad s]", "rad/s"})
+    EXPECT_NE(s1.out.find(h), std::string::npos) << h;
+  const Result d2 = Run({"evaluate", "--params", "pid-pso", "--scenario", "d2"});
+  ASSERT_EQ(d2.code, 0) << d2.err;
+  EXPECT_NE(d2.out.find(" m\n"), std::string::npos);      // rmse, mae, ... [m]
+  EXPECT_NE(d2.out.find(" m^2 s\n"), std::string::npos);  // ise
+  const Result d3 = Run({"sweep", "--params", "pid-pso", "--azimuth-step", "180", "--quiet"});
+  ASSERT_EQ(d3.code, 0) << d3.err;
+  for (const char* h : {"azimuth [deg]", "rate_rp_max [rad/s]", "recovery_time [s]"})
+    EXPECT_NE(d3.out.find(h), std::string::npos) << h;
+}
+
 TEST_F(Cli, SweepTableWithProgressOnStderr) {
   const Result r = Run({"sweep", "--controller", "smc", "--params", "smc-pso", "--azimuth-step", "180"});
   ASSERT_EQ(r.code, 0) << r.err;
