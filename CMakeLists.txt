@@ -26,6 +26,30 @@ add_library(qtune_build_flags INTERFACE)
 target_compile_options(qtune_build_flags INTERFACE
   -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion -ffp-contract=off)
 
+# -DQTUNE_SANITIZE=address,undefined: AddressSanitizer and/or UndefinedBehaviorSanitizer on everything built here
+# (libraries, CLI, tests; docs/fuzzing.md). Global rather than on qtune_build_flags: the test executables and the
+# CLI must be instrumented too, and nothing of it reaches the installed package's targets. Undefined behaviour
+# aborts (-fno-sanitize-recover) so that a ctest run fails on it instead of printing and passing.
+set(QTUNE_SANITIZE "" CACHE STRING "Sanitizers for a checking build: address, undefined, or address,undefined")
+if(QTUNE_SANITIZE)
+  string(REPLACE "," ";" _sanitizers "${QTUNE_SANITIZE}")
+  foreach(_s IN LISTS _sanitizers)
+    if(NOT _s MATCHES "^(address|undefined)$")
+      message(FATAL_ERROR "QTUNE_SANITIZE='${QTUNE_SANITIZE}': unknown sanitizer '${_s}' "
+                          "(expected a comma list of address and undefined)")
+    endif()
+  endforeach()
+  list(REMOVE_DUPLICATES _sanitizers)
+  list(JOIN _sanitizers "," _sanitize_flag)
+  set(QTUNE_SANITIZE_FLAGS -fsanitize=${_sanitize_flag} -fno-omit-frame-pointer)
+  if("undefined" IN_LIST _sanitizers)
+    list(APPEND QTUNE_SANITIZE_FLAGS -fno-sanitize-recover=undefined)
+  endif()
+  add_compile_options(${QTUNE_SANITIZE_FLAGS})
+  add_link_options(${QTUNE_SANITIZE_FLAGS})
+  message(STATUS "qtune: sanitizers ${_sanitize_flag}")
+endif()
+
 # Where the shipped data (plant parameters, scenarios, parameter sets, published results) is found at run time:
 # the QTUNE_DATA_DIR environment variable, else this compiled-in default.
 set(QTUNE_DATA_DIR_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Default data directory")

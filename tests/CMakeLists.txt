@@ -33,7 +33,10 @@ find_package(SQLite3 REQUIRED)  # the store tests make databases of their own
 qtune_test_folder(study qtune::study qtune::problems qtune::solvers qtune::io SQLite::SQLite3)
 add_subdirectory(cli)
 
-# The installed package: cmake --install, then an example study built against it (examples/custom_study).
+# The installed package: cmake --install, then an example study built against it (examples/custom_study). In a
+# sanitizer build the installed libraries are instrumented, so the example is compiled with the same flags.
+list(JOIN QTUNE_SANITIZE_FLAGS " " _example_flags)
 add_test(NAME Install.ExampleBuildsAgainstTheInstalledPackage
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/install_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 "${_example_flags}")
 set_tests_properties(Install.ExampleBuildsAgainstTheInstalledPackage PROPERTIES TIMEOUT 600)

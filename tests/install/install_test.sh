@@ -4,6 +4,7 @@
 set -euo pipefail
 build_dir="$1"
 source_dir="$2"
+extra_flags="${3:-}"  # a sanitizer build's -fsanitize flags: its installed libraries need them at link time
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/prefix" > "$work/install.log"
@@ -20,7 +21,8 @@ if grep -q "qtune_build_flags" "$work/prefix/lib/cmake/qtune/"*.cmake; then
   exit 1
 fi
 cmake -S "$source_dir/examples/custom_study" -B "$work/example" -DCMAKE_PREFIX_PATH="$work/prefix" \
-  -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
+  -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" \
+  > "$work/configure.log"
 cmake --build "$work/example" -j 2 > "$work/build.log"
 QTUNE_DATA_DIR="$work/prefix/share/qtune/data" "$work/example/custom_study"
 QTUNE_DATA_DIR="$work/prefix/share/qtune/data" "$work/prefix/bin/qtune" list > /dev/null
