@@ -195,7 +195,10 @@ StudySpec ParseStudySpec(const std::string& text, const std::string& source) {
     const json& t = j.at("targets");
     if (!t.is_object())
       throw InvalidInput(fmt::format("{}: 'targets' must be an object {{problem: [target, ...]}}", source));
-    for (const auto& [key, list] : t.items()) {
+    for (const auto& item : t.items()) {
+      // Named, not a structured binding: clang before 16 cannot capture a binding in the lambda below.
+      const std::string& key = item.key();
+      const json& list = item.value();
       const std::string where = fmt::format("{}: targets.{}", source, key);
       const bool known = std::any_of(s.problems.begin(), s.problems.end(),
                                      [&](const ProblemEntry& e) { return e.label == key; });
