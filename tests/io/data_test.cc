@@ -645,5 +645,42 @@ TEST_F(PlantFileErrors, ShortInertia) {
   ExpectInvalid([&] { LoadPlantParams(file); }, {file.string(), "'inertia'"});
 }
 
+// ---------------------------------------------------------------------------------------------------------------
+// Text of the file echoed in messages (found by tests/fuzz): a key or value with a newline or an escape sequence
+// split the message over lines (and reached the terminal raw); it is escaped now, the message stays one line.
+
+using EchoedText = TempDirTest;
+
+TEST_F(EchoedText, ControlCharactersInKeysAndValuesAreEscaped) {
+  const fs::path key = Write("key.json", Replace(kS1, "\"description\"", "\"descr\\niption\""));
+  ExpectInvalid([&] { LoadScenario(key); }, {key.string(), "unknown key 'descr\\niption'"});
+  const fs::path plant = Write("plant.json", Replace(kS1, "\"plant\": \"full\"", "\"plant\": \"fu\\u001b[2Jll\""));
+  ExpectInvalid([&] { LoadScenario(plant); }, {"unknown plant 'fu\\x1b[2Jll'"});
+  const fs::path metrics = Write("metrics.json", Replace(kS1, "\"metrics\": \"step\"", "\"metrics\": \"st\\rep\""));
+  ExpectInvalid([&] { LoadScenario(metrics); }, {"unknown metrics 'st\\rep'"});
+  const fs::path kind = Write("kind.json", Replace(kS1, "\"kind\": \"step\"", "\"kind\": \"st\\nep\""));
+  ExpectInvalid([&] { LoadScenario(kind); }, {"unknown reference kind 'st\\nep'"});
+  const fs::path method = Write("method.json", Replace(kS1, "\"dopri5\"", "\"dopri\\t5\""));
+  ExpectInvalid([&] { LoadScenario(method); }, {"unknown method 'dopri\\t5'"});
+}
+
+TEST_F(EchoedText, ParameterFileNamesAreEscapedBeforeLibControlEchoesThem) {
+  const fs::path controller = Write("c.json", R"({"controller": "p\nid", "parameters": {}})");
+  ExpectInvalid([&] { LoadParameterSet(controller); }, {controller.string(), "unknown controller 'p\\nid'"});
+  const fs::path unknown = Write("u.json", R"({"controller": "smc", "parameters": {"k\nsmc": 1}})");
+  ExpectInvalid([&] { LoadParameterSet(unknown); }, {unknown.string(), "unknown parameter 'k\\nsmc'"});
+  const fs::path non_number = Write("n.json", R"({"controller": "smc", "parameters": {"k\nsmc": "x"}})");
+  ExpectInvalid([&] { LoadParameterSet(non_number); }, {"parameter 'k\\nsmc' must be a number"});
+  const fs::path top = Write("t.json", R"({"contr\noller": "smc"})");
+  ExpectInvalid([&] { LoadParameterSet(top); }, {"unknown key 'contr\\noller'"});
+}
+
+TEST_F(EchoedText, PlantUnitsAndDuplicateKeysAreEscaped) {
+  const fs::path units = Write("units.json", Table2With(R"("units": {)", R"("units": {"ma\nss": 1, )"));
+  ExpectInvalid([&] { LoadPlantParams(units); }, {units.string(), "units 'ma\\nss' must be a string"});
+  const fs::path twice = Write("twice.json", R"({"a\nb": 1, "a\nb": 2})");
+  ExpectInvalid([&] { LoadPlantParams(twice); }, {twice.string(), "key 'a\\nb' appears twice"});
+}
+
 }  // namespace
 }  // namespace qtune::io

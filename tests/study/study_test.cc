@@ -422,6 +422,17 @@ TEST(ParseStudySpec, ErrorsNameTheKey) {
   EXPECT_EQ(m.find("deeper"), std::string::npos) << m;
 }
 
+TEST(ParseStudySpec, KeysFromTheFileAreEscapedInMessages) {
+  // Found by tests/fuzz: an unknown key or a targets key with a newline split the message over two lines.
+  const std::string base = R"("name": "e", "problems": ["sphere-2"], "optimizers": ["pso"], "seeds": [1])";
+  const std::string unknown = ErrorOf([&] { Parse("{" + base + R"(, "bud\nget": 5})"); });
+  EXPECT_NE(unknown.find(R"(unknown key 'bud\nget')"), std::string::npos) << unknown;
+  const std::string target = ErrorOf([&] { Parse("{" + base + R"(, "targets": {"sphere\n2": [1]}})"); });
+  EXPECT_NE(target.find(R"(targets.sphere\n2: no problem of the study is called 'sphere\n2')"), std::string::npos)
+      << target;
+  for (const std::string& m : {unknown, target}) EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+}
+
 // ---------------------------------------------------------------------------------------------------------------
 // 3. PreparedStudy
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 #include "qtune/core/math.h"
 
 #ifndef QTUNE_DATA_DIR_DEFAULT
@@ -39,7 +40,7 @@ class Reader {
   void OnlyKeys(std::initializer_list<std::string_view> allowed) const {
     for (const auto& [key, value] : j_.items()) {
       if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-        throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where_, key,
+        throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where_, Printable(key),
                                        fmt::join(allowed, ", ")));
     }
   }
@@ -168,7 +169,8 @@ model::QuadrotorParams LoadPlantParams(const fs::path& file) {
   if (r.Has("units")) {
     const Reader units = r.Object("units");
     for (const auto& [key, value] : units.raw().items()) {
-      if (!value.is_string()) throw InvalidInput(fmt::format("{}: units '{}' must be a string", file.string(), key));
+      if (!value.is_string()) throw InvalidInput(fmt::format("{}: units '{}' must be a string", file.string(),
+                                                  Printable(key)));
     }
   }
   try {
@@ -194,12 +196,14 @@ sim::Scenario LoadScenario(const fs::path& file) {
   const std::string plant = r.String("plant");
   if (plant == "full") s.plant = sim::PlantKind::kFull;
   else if (plant == "attitude") s.plant = sim::PlantKind::kAttitudeOnly;
-  else throw InvalidInput(fmt::format("{}: unknown plant '{}' (expected full or attitude)", r.where(), plant));
+  else throw InvalidInput(fmt::format("{}: unknown plant '{}' (expected full or attitude)", r.where(),
+                                       Printable(plant)));
   const std::string metrics = r.String("metrics");
   if (metrics == "step") s.metrics = sim::MetricsKind::kStep;
   else if (metrics == "tracking") s.metrics = sim::MetricsKind::kTracking;
   else if (metrics == "sweep") s.metrics = sim::MetricsKind::kSweep;
-  else throw InvalidInput(fmt::format("{}: unknown metrics '{}' (expected step, tracking or sweep)", r.where(), metrics));
+  else throw InvalidInput(fmt::format("{}: unknown metrics '{}' (expected step, tracking or sweep)", r.where(),
+                                       Printable(metrics)));
   s.horizon = r.Number("horizon");
   // Blocks of another kind of scenario would be ignored; they are errors instead.
   auto only_for = [&](const char* key, bool allowed, const char* kind) {
@@ -229,7 +233,8 @@ sim::Scenario LoadScenario(const fs::path& file) {
       s.reference.z0 = ref.Number("z0");
       s.reference.helix_yaw = ref.Number("yaw_deg") * kDegToRad;
     } else {
-      throw InvalidInput(fmt::format("{}: unknown reference kind '{}' (expected step or helix)", ref.where(), kind));
+      throw InvalidInput(fmt::format("{}: unknown reference kind '{}' (expected step or helix)", ref.where(),
+                                     Printable(kind)));
     }
   } else if (s.plant == sim::PlantKind::kFull) {
     throw InvalidInput(fmt::format("{}: missing key 'reference'", r.where()));
@@ -259,7 +264,8 @@ sim::Scenario LoadScenario(const fs::path& file) {
   solver.OnlyKeys({"method", "rtol", "atol", "max_step", "initial_step", "output_interval", "max_rhs_calls"});
   const std::string method = solver.StringOr("method", "dopri5");
   if (method != "dopri5")
-    throw InvalidInput(fmt::format("{}: unknown method '{}' (expected dopri5)", solver.where(), method));
+    throw InvalidInput(fmt::format("{}: unknown method '{}' (expected dopri5)", solver.where(),
+                                   Printable(method)));
   s.solver.rtol = solver.Number("rtol");
   s.solver.atol = solver.Number("atol");
   s.solver.max_step = solver.NumberOr("max_step", 0.0);
@@ -347,7 +353,9 @@ control::ParameterSet LoadParameterSet(const fs::path& file) {
   const Reader r(j, file.string());
   r.OnlyKeys({"controller", "name", "source", "notes", "parameters"});
   r.DocumentationStrings();
-  const std::string controller = r.String("controller");  // its messages already name the file
+  // The controller and the parameter names go to lib/control as Printable: its messages echo them, and text from
+  // the file must not break them over lines (every valid name is printable as it is).
+  const std::string controller = Printable(r.String("controller"));  // its messages already name the file
   const control::ControllerKind kind = [&] {
     try {
       return control::ParseControllerKind(controller);
@@ -359,8 +367,8 @@ control::ParameterSet LoadParameterSet(const fs::path& file) {
   std::vector<std::pair<std::string, double>> values;
   for (const auto& [key, value] : params.raw().items()) {
     if (!value.is_number())
-      throw InvalidInput(fmt::format("{}: parameter '{}' must be a number", file.string(), key));
-    values.emplace_back(key, value.get<double>());
+      throw InvalidInput(fmt::format("{}: parameter '{}' must be a number", file.string(), Printable(key)));
+    values.emplace_back(Printable(key), value.get<double>());
   }
   control::ParameterSet set = control::MakeParameterSet(kind, values, file.string());
   set.name = r.NameOr("name", file.stem().string());

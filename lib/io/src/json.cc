@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 #include "qtune/io/data.h"
 
 namespace qtune::io {
@@ -21,7 +22,8 @@ json ParseJsonStrict(const std::string& text, const std::string& where) {
     if (event == json::parse_event_t::object_start) keys.emplace_back();
     else if (event == json::parse_event_t::object_end) keys.pop_back();
     else if (event == json::parse_event_t::key && !keys.back().insert(parsed.get<std::string>()).second)
-      throw InvalidInput(fmt::format("{}: key '{}' appears twice in one object", where, parsed.get<std::string>()));
+      throw InvalidInput(fmt::format("{}: key '{}' appears twice in one object", where,
+                                     Printable(parsed.get<std::string>())));
     return true;
   };
   try {

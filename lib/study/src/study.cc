@@ -15,6 +15,7 @@
 #include <fmt/ranges.h>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 #include "qtune/io/data.h"
 #include "qtune/io/json.h"
 
@@ -39,7 +40,7 @@ std::string Echo(const json& v) {
 void OnlyKeys(const json& j, const std::string& where, std::initializer_list<std::string_view> allowed) {
   for (const auto& [key, value] : j.items()) {
     if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where, key.size() > 60 ? key.substr(0, 57) + "..." : key,
+      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where, Printable(key),
                                      fmt::join(allowed, ", ")));
   }
 }
@@ -199,10 +200,11 @@ StudySpec ParseStudySpec(const std::string& text, const std::string& source) {
       // Named, not a structured binding: clang before 16 cannot capture a binding in the lambda below.
       const std::string& key = item.key();
       const json& list = item.value();
-      const std::string where = fmt::format("{}: targets.{}", source, key);
+      const std::string where = fmt::format("{}: targets.{}", source, Printable(key));
       const bool known = std::any_of(s.problems.begin(), s.problems.end(),
                                      [&](const ProblemEntry& e) { return e.label == key; });
-      if (!known) throw InvalidInput(fmt::format("{}: no problem of the study is called '{}'", where, key));
+      if (!known) throw InvalidInput(fmt::format("{}: no problem of the study is called '{}'", where,
+                                                      Printable(key)));
       if (!list.is_array() || list.empty() || list.size() > kMaxListLength)
         throw InvalidInput(fmt::format("{}: expected a non-empty list of at most {} numbers", where, kMaxListLength));
       std::vector<double> values;
