@@ -6,6 +6,7 @@ add_executable(qtune
   evaluate_command.cc
   sweep_command.cc
   synth_command.cc
+  synth_input.cc
   objective_command.cc
   optimize_command.cc
   compare_command.cc

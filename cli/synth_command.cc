@@ -12,7 +12,6 @@
 #include <filesystem>
 #include <fstream>
 #include <system_error>
-#include <initializer_list>
 #include <set>
 #include <sstream>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "qtune/control/stability.h"
 #include "qtune/io/json.h"
 #include "report.h"
+#include "synth_input.h"
 
 namespace qtune::cli {
 namespace {
@@ -38,59 +38,6 @@ struct SynthOptions {
   std::string format = "table";
   std::string plant;
 };
-
-json ReadInput(const std::string& file) {
-  json j = io::ParseJsonStrict(io::ReadInputFile(file, "--input " + file), "--input " + file);
-  if (!j.is_object()) throw InvalidInput(fmt::format("--input {}: expected a JSON object", file));
-  return j;
-}
-
-// Rejects keys outside `allowed` and the documentation keys "name" and "source" (which must be strings).
-void RequireKnownKeys(const json& in, const std::string& file, std::initializer_list<const char*> allowed) {
-  std::string expected;
-  for (const char* k : allowed) expected += (expected.empty() ? "" : ", ") + std::string(k);
-  for (const auto& [key, value] : in.items()) {
-    if (key == "name" || key == "source") {
-      if (!value.is_string()) throw InvalidInput(fmt::format("--input {}: '{}' must be a string", file, key));
-      continue;
-    }
-    bool known = false;
-    for (const char* k : allowed) known = known || key == k;
-    if (!known)
-      throw InvalidInput(fmt::format("--input {}: unknown key '{}' (expected {}, name, source)", file, key, expected));
-  }
-}
-
-// A row-major nested array -> matrix, every row the same length, every entry a finite number.
-Eigen::MatrixXd Matrix(const json& j, const std::string& file, const std::string& key, bool required = true) {
-  if (!j.contains(key) || j[key].is_null()) {
-    if (required) throw InvalidInput(fmt::format("--input {}: missing matrix '{}'", file, key));
-    return Eigen::MatrixXd();
-  }
-  const json& m = j[key];
-  auto bad = [&](const std::string& why) {
-    return InvalidInput(fmt::format("--input {}: matrix '{}' {}", file, key, why));
-  };
-  if (!m.is_array() || m.empty()) throw bad("must be a non-empty array of rows");
-  const std::size_t cols = m[0].is_array() ? m[0].size() : 0;
-  if (cols == 0) throw bad("must be an array of non-empty rows (row-major nested arrays)");
-  // The solvers are dense O(n^3) (a 12 x 12 Hamiltonian takes microseconds, n = 3000 minutes): beyond this size
-  // an input is a mistake or a job for a sparse solver.
-  constexpr std::size_t kMaxSize = 1000;
-  if (m.size() > kMaxSize || cols > kMaxSize)
-    throw bad(fmt::format("is {} x {}; at most {} x {} (dense solvers)", m.size(), cols, kMaxSize, kMaxSize));
-  Eigen::MatrixXd out(static_cast<Eigen::Index>(m.size()), static_cast<Eigen::Index>(cols));
-  for (std::size_t r = 0; r < m.size(); ++r) {
-    if (!m[r].is_array() || m[r].size() != cols) throw bad(fmt::format("row {} does not have {} entries", r, cols));
-    for (std::size_t c = 0; c < cols; ++c) {
-      if (!m[r][c].is_number()) throw bad(fmt::format("entry ({}, {}) is not a number", r, c));
-      const double v = m[r][c].get<double>();
-      if (!std::isfinite(v)) throw bad(fmt::format("entry ({}, {}) is not finite", r, c));
-      out(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = v;
-    }
-  }
-  return out;
-}
 
 json ToJson(const Eigen::MatrixXd& m) {
   json rows = json::array();
@@ -129,9 +76,7 @@ void Print(const json& doc) {
 }
 
 json SynthCareOrLqr(const json& in, const std::string& file, bool lqr) {
-  RequireKnownKeys(in, file, {"A", "B", "Q", "R", "S"});
-  const Eigen::MatrixXd A = Matrix(in, file, "A"), B = Matrix(in, file, "B"), Q = Matrix(in, file, "Q"),
-                        R = Matrix(in, file, "R"), S = Matrix(in, file, "S", false);
+  const auto [A, B, Q, R, S] = ParseCareInput(in, file);
   json doc;
   if (lqr) {
     const control::LqrResult r = control::Lqr(A, B, Q, R, S);
@@ -152,41 +97,14 @@ json SynthCareOrLqr(const json& in, const std::string& file, bool lqr) {
 }
 
 json SynthHinf(const json& in, const std::string& file) {
-  RequireKnownKeys(in, file,
-                   {"A", "B1", "B2", "C1", "C2", "D11", "D12", "D21", "D22", "gamma", "mode", "gamma_rel_tol"});
-  control::GeneralizedPlant g;
-  g.A = Matrix(in, file, "A");
-  g.B1 = Matrix(in, file, "B1");
-  g.B2 = Matrix(in, file, "B2");
-  g.C1 = Matrix(in, file, "C1");
-  g.C2 = Matrix(in, file, "C2");
-  g.D11 = Matrix(in, file, "D11");
-  g.D12 = Matrix(in, file, "D12");
-  g.D21 = Matrix(in, file, "D21");
-  g.D22 = Matrix(in, file, "D22");
-  if (in.contains("mode") && !in["mode"].is_string())
-    throw InvalidInput(fmt::format("--input {}: 'mode' must be a string (state-feedback or output-feedback)", file));
-  const std::string mode = in.value("mode", "state-feedback");
-  if (mode != "state-feedback" && mode != "output-feedback")
-    throw InvalidInput(fmt::format("--input {}: unknown mode '{}' (expected state-feedback or output-feedback)", file,
-                                   mode));
+  const HinfInput h = ParseHinfInput(in, file);
+  const control::GeneralizedPlant& g = h.plant;
+  const std::string& mode = h.mode;
   const bool state_feedback = mode == "state-feedback";
   json doc;
   doc["mode"] = mode;
-  double gamma = 0.0;
-  if (in.contains("gamma") && !in["gamma"].is_null()) {
-    if (!in["gamma"].is_number()) throw InvalidInput(fmt::format("--input {}: 'gamma' must be a number", file));
-    gamma = in["gamma"].get<double>();
-    if (!(std::isfinite(gamma) && gamma > 0))
-      throw InvalidInput(fmt::format("--input {}: 'gamma' must be positive, got {}", file, gamma));
-  }
-  double rel_tol = 1e-6;
-  if (in.contains("gamma_rel_tol")) {
-    const json& t = in["gamma_rel_tol"];
-    if (!t.is_number() || !(t.get<double>() > 0.0 && t.get<double>() < 1.0))
-      throw InvalidInput(fmt::format("--input {}: 'gamma_rel_tol' must be a number in (0, 1), got {}", file, t.dump()));
-    rel_tol = t.get<double>();
-  }
+  double gamma = h.gamma;
+  const double rel_tol = h.gamma_rel_tol;
   const control::GammaOptResult opt = state_feedback ? control::HinfGammaOptStateFeedback(g, rel_tol)
                                                      : control::HinfGammaOptOutputFeedback(g, rel_tol);
   doc["gamma_rel_tol"] = rel_tol;
@@ -283,7 +201,7 @@ int RunSynth(const SynthOptions& o) {
   } else {
     if (o.problem == "pid") throw InvalidInput("qtune synth pid: takes --params, not --input");
     if (!o.plant.empty()) throw InvalidInput("qtune synth: --plant applies to --params only (--input carries its matrices)");
-    const json in = ReadInput(o.input);
+    const json in = ReadSynthInput(o.input);
     try {
       doc = o.problem == "hinf" ? SynthHinf(in, o.input) : SynthCareOrLqr(in, o.input, o.problem == "lqr");
     } catch (const InvalidInput& e) {  // the library's size and value checks: name the file
