@@ -13,6 +13,7 @@ endif()
 
 option(QTUNE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(QTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suites" ON)
+option(QTUNE_BUILD_FUZZERS "Build the libFuzzer harnesses of the input readers (clang; tests/fuzz)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(fmt REQUIRED)
@@ -31,6 +32,18 @@ target_compile_options(qtune_build_flags INTERFACE
 # CLI must be instrumented too, and nothing of it reaches the installed package's targets. Undefined behaviour
 # aborts (-fno-sanitize-recover) so that a ctest run fails on it instead of printing and passing.
 set(QTUNE_SANITIZE "" CACHE STRING "Sanitizers for a checking build: address, undefined, or address,undefined")
+if(QTUNE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "QTUNE_BUILD_FUZZERS needs clang's libFuzzer (configure with CXX=clang++), "
+                        "not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  # A harness without the sanitizers would miss most of what fuzzing finds.
+  if(NOT QTUNE_SANITIZE)
+    set(QTUNE_SANITIZE address,undefined)
+  endif()
+  # Coverage instrumentation everywhere; only the harnesses link libFuzzer's main (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(QTUNE_SANITIZE)
   string(REPLACE "," ";" _sanitizers "${QTUNE_SANITIZE}")
   foreach(_s IN LISTS _sanitizers)
@@ -85,6 +98,9 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfig.cmake ${CMAKE_CURRENT_BINA
 if(QTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(QTUNE_BUILD_FUZZERS)
+  add_subdirectory(tests/fuzz)
 endif()
 if(QTUNE_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
