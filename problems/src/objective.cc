@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 #include "qtune/io/data.h"
 #include "qtune/io/json.h"
 #include "qtune/sim/envelope.h"
@@ -155,7 +156,7 @@ const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenari
     if (a.kind == scenario.metrics && a.name == name) return &a;
   }
   throw InvalidInput(fmt::format("objective {}: scenario {} ({}) reports no metric '{}' (it reports {})", objective,
-                                 scenario.name, KindName(scenario.metrics), CutForMessage(name),
+                                 scenario.name, KindName(scenario.metrics), Printable(name),
                                  fmt::join(MetricNames(scenario.metrics), ", ")));
 }
 
@@ -224,7 +225,7 @@ using nlohmann::json;
 void OnlyKeys(const json& j, std::initializer_list<std::string_view> known, const std::string& where) {
   for (const auto& [key, value] : j.items()) {
     if (std::find(known.begin(), known.end(), key) == known.end())
-      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected {})", where, CutForMessage(key),
+      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected {})", where, Printable(key),
                                      fmt::join(known, ", ")));
   }
 }
@@ -311,7 +312,7 @@ ObjectiveSpec LoadObjective(const std::string& file) {
     }
   } else {
     throw InvalidInput(fmt::format("{}: 'kind' must be \"j\" or \"weighted_sum\", got '{}'", file,
-                                   CutForMessage(kind)));
+                                   Printable(kind)));
   }
   if (j.contains("flip_margin")) {
     const json& f = j["flip_margin"];
@@ -334,7 +335,7 @@ ObjectiveSpec LoadObjective(const std::string& file) {
   const auto shipped = io::ShippedScenarioNames();
   if (std::find(shipped.begin(), shipped.end(), s.scenario) == shipped.end())
     throw InvalidInput(fmt::format("{}: 'scenario' names no shipped scenario: '{}' (expected {})", file,
-                                   CutForMessage(s.scenario), fmt::join(shipped, ", ")));
+                                   Printable(s.scenario), fmt::join(shipped, ", ")));
   try {
     s.Validate();
     // The metrics exist for the scenario the file names (a tuning run may bind it to another of the same kind).
@@ -361,7 +362,7 @@ ObjectiveSpec ResolveObjective(std::string_view name_or_file) {
   if (arg.find('/') != std::string::npos || arg.ends_with(".json")) return LoadObjective(arg);
   const auto names = ShippedObjectiveNames();
   if (std::find(names.begin(), names.end(), arg) == names.end())
-    throw InvalidInput(fmt::format("unknown objective '{}' (shipped: {}; or give a file path)", CutForMessage(arg),
+    throw InvalidInput(fmt::format("unknown objective '{}' (shipped: {}; or give a file path)", Printable(arg),
                                    fmt::join(names, ", ")));
   return LoadObjective((io::DataDir() / "objective" / (arg + ".json")).string());
 }

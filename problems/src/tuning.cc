@@ -12,6 +12,7 @@
 #include <fmt/ranges.h>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 #include "qtune/io/data.h"
 #include "qtune/io/json.h"
 #include "qtune/problems/test_functions.h"
@@ -113,11 +114,11 @@ std::unique_ptr<opt::Problem> MakeProblem(std::string_view name) {
     const std::string_view objective = rest.substr(0, at), scenario = at == rest.npos ? "" : rest.substr(at + 1);
     if (!sim::LookupController(controller) || objective.empty() || (at != rest.npos && scenario.empty()))
       throw InvalidInput(fmt::format("problem '{}': expected CONTROLLER:OBJECTIVE[@SCENARIO] with a controller "
-                                     "of {}", CutForMessage(name), fmt::join(sim::ControllerNames(), ", ")));
+                                     "of {}", Printable(name), fmt::join(sim::ControllerNames(), ", ")));
     try {
       return MakeTuningProblem(controller, objective, scenario);
     } catch (const InvalidInput& e) {
-      throw InvalidInput(fmt::format("problem '{}': {}", CutForMessage(name), e.what()));
+      throw InvalidInput(fmt::format("problem '{}': {}", Printable(name), e.what()));
     }
   }
   if (sim::LookupController(name)) return MakeTuningProblem(name);
@@ -130,7 +131,7 @@ std::unique_ptr<opt::Problem> MakeProblem(std::string_view name) {
     const std::string digits = s.substr(dash + 1);
     const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(), ::isdigit);
     if (!numeric) throw InvalidInput(fmt::format("unknown problem '{}' (expected {}, or "
-                                                 "sphere|rosenbrock|rastrigin|ackley[-N])", CutForMessage(name),
+                                                 "sphere|rosenbrock|rastrigin|ackley[-N])", Printable(name),
                                                  fmt::join(sim::ControllerNames(), ", ")));
     if (digits.size() > 3 || std::stoi(digits) < 1)
       throw InvalidInput(fmt::format("problem '{}': the dimension N must be in [1, 999]", name));
@@ -141,7 +142,7 @@ std::unique_ptr<opt::Problem> MakeProblem(std::string_view name) {
     kind = ParseTestFunction(base);
   } catch (const InvalidInput&) {
     throw InvalidInput(fmt::format("unknown problem '{}' (expected {}, or "
-                                   "sphere|rosenbrock|rastrigin|ackley[-N])", CutForMessage(name),
+                                   "sphere|rosenbrock|rastrigin|ackley[-N])", Printable(name),
                                    fmt::join(sim::ControllerNames(), ", ")));
   }
   try {

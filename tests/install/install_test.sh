@@ -7,6 +7,7 @@
 set -euo pipefail
 build_dir="$(cd "$1" && pwd)"
 source_dir="$(cd "$2" && pwd)"
+extra_flags="${3:-}"  # a sanitizer build's -fsanitize flags: its installed libraries need them at link time
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
 cmake --install "$build_dir" --prefix "$work/staging" > "$work/install.log"
@@ -57,8 +58,10 @@ case "\$(cat "$work/cli-data-dir.txt")" in
 esac
 "$prefix/bin/qtune" list > /dev/null
 "$prefix/bin/qtune" objective --params so3-baseline --objective d2-rmse --format json > /dev/null
-cmake -S "$work/components-src" -B "$work/components" -DCMAKE_PREFIX_PATH="$prefix" > "$work/components.log"
+cmake -S "$work/components-src" -B "$work/components" -DCMAKE_PREFIX_PATH="$prefix" \
+  -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" > "$work/components.log"
 cmake -S "$work/example-src" -B "$work/example" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_EXE_LINKER_FLAGS="$extra_flags" \
   > "$work/configure.log"
 cmake --build "$work/example" -j 2 > "$work/build.log"
 "$work/example/custom_study" > "$work/example.log"

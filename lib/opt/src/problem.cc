@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 
 namespace qtune::opt {
 
@@ -75,7 +76,7 @@ EvalStatus ParseEvalStatus(std::string_view name) {
   for (const EvalStatus s : {EvalStatus::kOk, EvalStatus::kSimulationFailed, EvalStatus::kSynthesisFailed,
                              EvalStatus::kInvalidPoint, EvalStatus::kMetricUndefined})
     if (name == EvalStatusName(s)) return s;
-  throw InvalidInput(fmt::format("unknown evaluation status '{}'", CutForMessage(name)));
+  throw InvalidInput(fmt::format("unknown evaluation status '{}'", Printable(name)));
 }
 
 Evaluation Problem::Evaluate(const Vector& x) const {

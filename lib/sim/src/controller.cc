@@ -9,6 +9,7 @@
 
 #include "controllers/builtin.h"
 #include "qtune/core/error.h"
+#include "qtune/core/text.h"
 
 namespace qtune::sim {
 
@@ -108,7 +109,7 @@ const Controller& FindController(std::string_view name) {
   for (std::size_t i = 0; i < names.size(); ++i) {
     expected += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
   }
-  throw InvalidInput(fmt::format("unknown controller '{}' (expected {})", CutForMessage(name), expected));
+  throw InvalidInput(fmt::format("unknown controller '{}' (expected {})", Printable(name), expected));
 }
 
 const Controller& RegisterController(std::unique_ptr<Controller> controller) {
@@ -135,7 +136,7 @@ double ParameterSet::Get(std::string_view parameter) const {
   const auto& params = Of().Info().parameters;
   const auto it = std::find_if(params.begin(), params.end(), [&](const ParameterSpec& p) { return p.name == parameter; });
   if (it == params.end() || values.size() != params.size())
-    throw InvalidInput(fmt::format("parameter set '{}': no parameter '{}'", name, CutForMessage(parameter)));
+    throw InvalidInput(fmt::format("parameter set '{}': no parameter '{}'", name, Printable(parameter)));
   return values[static_cast<std::size_t>(it - params.begin())];
 }
 
@@ -148,7 +149,7 @@ ParameterSet MakeParameterSet(const Controller& controller, std::span<const std:
     const auto it = std::find_if(params.begin(), params.end(), [&](const ParameterSpec& p) { return p.name == name; });
     if (it == params.end())
       throw InvalidInput(fmt::format("{}: unknown parameter '{}' for controller '{}' (expected {})", origin,
-                                     CutForMessage(name), controller.Info().name,
+                                     Printable(name), controller.Info().name,
                                      fmt::join(ParameterNames(controller), ", ")));
     const auto i = static_cast<std::size_t>(it - params.begin());
     if (seen[i]) throw InvalidInput(fmt::format("{}: parameter '{}' given twice", origin, name));
