@@ -31,23 +31,26 @@ void ObjectiveWeights::Validate() const {
   RequireNonNegative(settling_bar, "objective settling_bar_s");
 }
 
-ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon) {
+ObjectiveParts Objective(const sim::StepObjectiveTerms& e, const ObjectiveWeights& w, double horizon) {
   ObjectiveParts j;
   for (int i = 0; i < 3; ++i) {
-    j.tracking += w.w_position[i] * (e.channels[i].itae + w.lambda_iae * e.channels[i].iae);
-    j.tracking += w.w_attitude[i] * (e.channels[3 + i].itae + w.lambda_iae * e.channels[3 + i].iae);
+    j.tracking += w.w_position[i] * (e.itae[i] + w.lambda_iae * e.iae[i]);
+    j.tracking += w.w_attitude[i] * (e.itae[3 + i] + w.lambda_iae * e.iae[3 + i]);
   }
   // R(p) over x, y, z and psi: roll and pitch have no overshoot (docs/model.md section 5); non-settling: 2 T_f.
-  for (int k : {sim::kChX, sim::kChY, sim::kChZ, sim::kChPsi}) {
-    const auto& m = e.channels[k];
-    j.overshoot_penalty += std::max(0.0, m.overshoot_pct.value_or(0.0) - w.overshoot_bar);
-    j.settling_penalty += std::max(0.0, m.settling_time.value_or(2.0 * horizon) - w.settling_bar);
+  for (int k = 0; k < 4; ++k) {
+    j.overshoot_penalty += std::max(0.0, e.overshoot_pct[k] - w.overshoot_bar);
+    j.settling_penalty += std::max(0.0, e.settling_time[k].value_or(2.0 * horizon) - w.settling_bar);
   }
   j.overshoot_penalty *= w.lambda_overshoot;
   j.settling_penalty *= w.lambda_settling;
   j.rate_penalty = w.lambda_rate * e.omega_rms;
   j.total = j.tracking + j.overshoot_penalty + j.settling_penalty + j.rate_penalty;
   return j;
+}
+
+ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon) {
+  return Objective(sim::StepObjectiveTermsOf(e), w, horizon);
 }
 
 // ---- The metric catalogue: one accessor per reported metric, by the JSON path evaluate/sweep print it under.
@@ -406,8 +409,9 @@ std::optional<opt::EvalStatus> FailureOf(const sim::SynthesisInfo& synthesis, co
 
 }  // namespace
 
-opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const {
-  opt::Evaluation out = EvaluateBase(plant, set);
+opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                                         sim::Trajectory* scratch) const {
+  opt::Evaluation out = EvaluateBase(plant, set, scratch);
   if (!spec_.flip_margin || out.status != opt::EvalStatus::kOk) return out;
   // The coarse envelope, on this thread (the Evaluator parallelizes over candidates).
   const FlipMarginPenalty& f = *spec_.flip_margin;
@@ -432,7 +436,8 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
   return out;
 }
 
-opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const {
+opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                                             sim::Trajectory* scratch) const {
   opt::Evaluation out;
   out.cost = spec_.failure_penalty;
   auto fail = [&](opt::EvalStatus status) {
@@ -441,7 +446,8 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
     return out;
   };
   if (spec_.kind == ObjectiveSpec::Kind::kJ) {
-    const sim::StepEvaluation e = sim::EvaluateStep(plant, set, scenario_);
+    // On the fly: no trajectory, no controller outputs at the samples (qtune/sim/step_objective.h).
+    const sim::StepObjectiveTerms e = sim::EvaluateStepObjective(plant, set.Of(), set.values, scenario_);
     if (const auto failed = FailureOf(e.synthesis, e.sim, &out)) return fail(*failed);
     const ObjectiveParts j = Objective(e, spec_.weights, scenario_.horizon);
     if (!std::isfinite(j.total)) return fail(opt::EvalStatus::kSimulationFailed);
@@ -459,12 +465,12 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
   std::optional<sim::SweepEvaluation> sweep;
   switch (scenario_.metrics) {
     case sim::MetricsKind::kStep: {
-      step = sim::EvaluateStep(plant, set, scenario_);
+      step = sim::EvaluateStep(plant, set, scenario_, scratch);
       if (const auto failed = FailureOf(step->synthesis, step->sim, &out)) return fail(*failed);
       break;
     }
     case sim::MetricsKind::kTracking: {
-      tracking = sim::EvaluateTracking(plant, set, scenario_);
+      tracking = sim::EvaluateTracking(plant, set, scenario_, scratch);
       if (const auto failed = FailureOf(tracking->synthesis, tracking->sim, &out)) return fail(*failed);
       break;
     }

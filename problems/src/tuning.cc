@@ -72,7 +72,27 @@ sim::ParameterSet TuningProblem::ToParameterSet(const opt::Vector& x, std::strin
   return set;
 }
 
+namespace {
+struct TuningWorkspace final : opt::Workspace {
+  sim::ParameterSet set;
+  sim::Trajectory trajectory;
+};
+}  // namespace
+
+std::unique_ptr<opt::Workspace> TuningProblem::MakeWorkspace() const {
+  auto w = std::make_unique<TuningWorkspace>();
+  w->set.controller = controller_;
+  w->set.name = "candidate";
+  w->set.values.reserve(static_cast<std::size_t>(bounds_.size()));
+  return w;
+}
+
 opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
+  const auto workspace = MakeWorkspace();
+  return DoEvaluateIn(x, *workspace);
+}
+
+opt::Evaluation TuningProblem::DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace) const {
   if (!bounds_.Contains(x)) {
     // Solvers project onto the box; a point outside it is not part of the problem.
     opt::Evaluation out;
@@ -80,14 +100,10 @@ opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
     out.status = opt::EvalStatus::kInvalidPoint;
     return out;
   }
-  // One scratch set per thread keeps its capacity, so an evaluation allocates nothing (docs/architecture.md: the
-  // objective is a hot path); the objective does not re-enter DoEvaluate. The values are validated where the
-  // cascade is built (Controller::SimulateCascade), once.
-  thread_local sim::ParameterSet set;
-  set.controller = controller_;
-  set.values.assign(x.data(), x.data() + x.size());
-  set.name = "candidate";
-  return objective_.Evaluate(plant_, set);
+  // The values are validated where the cascade is built (Controller::SimulateCascade), once.
+  auto& w = static_cast<TuningWorkspace&>(workspace);
+  w.set.values.assign(x.data(), x.data() + x.size());
+  return objective_.Evaluate(plant_, w.set, &w.trajectory);
 }
 
 ObjectiveSettings DefaultObjectiveSettings() {

@@ -4,6 +4,8 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <cmath>
 #include <fstream>
 #include <string>
@@ -11,6 +13,7 @@
 
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
+#include "qtune/opt/solver.h"
 #include "qtune/problems/test_functions.h"
 
 #include "../support/allocation_counter.h"
@@ -92,10 +95,11 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
     const TuningProblem problem(set.Of(), plant, scenario);
     const opt::Vector x = problem.GetBounds().Project(
         Eigen::Map<const opt::Vector>(set.values.data(), static_cast<Eigen::Index>(set.values.size())));
-    const opt::Evaluation warm = problem.Evaluate(x);
+    const auto workspace = problem.MakeWorkspace();
+    const opt::Evaluation warm = problem.Evaluate(x, workspace.get());
     ASSERT_EQ(warm.status, opt::EvalStatus::kOk) << name;
     const long before = g_allocations.load();
-    const opt::Evaluation e = problem.Evaluate(x);
+    const opt::Evaluation e = problem.Evaluate(x, workspace.get());
     const long allocations = g_allocations.load() - before;
     EXPECT_EQ(e.cost, warm.cost) << name;
     const std::string_view c = set.controller_name();
@@ -106,6 +110,33 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
     } else {
       EXPECT_EQ(allocations, 0) << name;  // pid, smc, so3: no synthesis step
     }
+  }
+}
+
+TEST(TuningProblem, BatchesOnTwoPersistentWorkersAllocateNothingAfterTheFirst) {
+  // The Evaluator keeps its worker threads and one workspace per worker for the whole run, so after the first
+  // batch (which warms each workspace) an evaluation on either worker allocates nothing: all a batch allocates is
+  // the vector of results it returns. Before the worker pool, a batch of 30 PID candidates on 2 threads cost
+  // about 400 allocations (fresh threads, fresh thread-local buffers).
+  const auto plant = io::DefaultPlantParams();
+  const auto scenario = io::ShippedScenario("s1-tuning");
+  for (const char* name : {"pid", "smc"}) {
+    const TuningProblem problem(sim::FindController(name), plant, scenario);
+    const opt::Bounds box = problem.GetBounds();
+    std::mt19937_64 rng(7);
+    std::vector<opt::Vector> xs;
+    for (int i = 0; i < 8; ++i) {
+      opt::Vector x(box.size());
+      for (int k = 0; k < box.size(); ++k)
+        x[k] = std::uniform_real_distribution<double>(box.lower[k], box.upper[k])(rng);
+      xs.push_back(x);
+    }
+    opt::Evaluator evaluator(problem, 1000, 2, nullptr);
+    evaluator.EvaluateBatch(xs);  // warms both workers' workspaces (dynamic scheduling: maybe not all)
+    evaluator.EvaluateBatch(xs);
+    const long before = g_allocations.load();
+    for (int batch = 0; batch < 3; ++batch) evaluator.EvaluateBatch(xs);
+    EXPECT_EQ(g_allocations.load() - before, 3) << name << ": one result vector per batch, nothing else";
   }
 }
 

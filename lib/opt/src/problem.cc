@@ -79,7 +79,9 @@ EvalStatus ParseEvalStatus(std::string_view name) {
   throw InvalidInput(fmt::format("unknown evaluation status '{}'", Printable(name)));
 }
 
-Evaluation Problem::Evaluate(const Vector& x) const {
+Evaluation Problem::Evaluate(const Vector& x) const { return Evaluate(x, nullptr); }
+
+Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace) const {
   const int n = Dimension();
   if (x.size() != n)
     throw InvalidInput(fmt::format("problem {}: decision vector has {} entries, expected {}", Name(), x.size(), n));
@@ -89,7 +91,7 @@ Evaluation Problem::Evaluate(const Vector& x) const {
     e.status = EvalStatus::kInvalidPoint;
     return e;
   }
-  Evaluation e = DoEvaluate(x);
+  Evaluation e = workspace ? DoEvaluateIn(x, *workspace) : DoEvaluate(x);
   // A problem must never hand a solver a non-finite cost (docs/model.md section 5): that is a bug in the problem.
   if (!std::isfinite(e.cost)) {
     e.cost = FailurePenalty();
@@ -97,5 +99,9 @@ Evaluation Problem::Evaluate(const Vector& x) const {
   }
   return e;
 }
+
+std::unique_ptr<Workspace> Problem::MakeWorkspace() const { return nullptr; }
+
+Evaluation Problem::DoEvaluateIn(const Vector& x, Workspace&) const { return DoEvaluate(x); }
 
 }  // namespace qtune::opt

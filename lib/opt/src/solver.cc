@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <exception>
-#include <thread>
 
 #include <fmt/format.h>
 
@@ -16,12 +15,24 @@ double Seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_cloc
 }
 }  // namespace
 
-Evaluator::Evaluator(const Problem& problem, long budget, int threads, TraceSink* sink, double time_limit_s)
-    : problem_(problem), bounds_(problem.GetBounds()), budget_(budget), threads_(threads), sink_(sink),
-      time_limit_s_(time_limit_s), start_(std::chrono::steady_clock::now()) {
+Evaluator::Evaluator(const Problem& problem, long budget, int threads, TraceSink* sink, double time_limit_s,
+                     WorkerPool* pool)
+    : problem_(problem), bounds_(problem.GetBounds()), budget_(budget), threads_(pool ? pool->size() : threads),
+      pool_(pool), sink_(sink), time_limit_s_(time_limit_s), start_(std::chrono::steady_clock::now()) {
   Require(budget >= 1, "Evaluator", "budget must be >= 1");
-  Require(threads >= 1, "Evaluator", "threads must be >= 1");
+  Require(threads_ >= 1, "Evaluator", "threads must be >= 1");
   bounds_.Validate("problem " + problem.Name());
+}
+
+Evaluator::~Evaluator() = default;
+
+Workspace* Evaluator::WorkspaceOf(int worker) {
+  // Made on the calling thread before any worker runs (Evaluate, EvaluateBatch), so workers only read the vector.
+  if (workspaces_.empty()) {
+    workspaces_.resize(static_cast<std::size_t>(threads_));
+    for (auto& w : workspaces_) w = problem_.MakeWorkspace();
+  }
+  return workspaces_[static_cast<std::size_t>(worker)].get();
 }
 
 bool Evaluator::TimeLimitReached() const {
@@ -51,7 +62,7 @@ void Evaluator::Record(const Vector& x, const Evaluation& e, double seconds) {
 std::optional<Evaluation> Evaluator::Evaluate(const Vector& x) {
   if (Exhausted()) return std::nullopt;
   const auto t0 = std::chrono::steady_clock::now();
-  Evaluation e = problem_.Evaluate(x);
+  Evaluation e = problem_.Evaluate(x, WorkspaceOf(0));
   Record(x, e, Seconds(t0, std::chrono::steady_clock::now()));
   return e;
 }
@@ -65,18 +76,20 @@ std::vector<Evaluation> Evaluator::EvaluateBatch(const std::vector<Vector>& xs) 
                                      bounds_.size()));
   }
   std::vector<Evaluation> out(n);
-  std::vector<double> seconds(n, 0.0);
+  batch_seconds_.assign(n, 0.0);
+  WorkspaceOf(0);  // every worker's workspace exists before the workers start
   std::atomic<std::size_t> next{0};
   std::exception_ptr error;
   std::atomic<bool> failed{false};
-  auto work = [&] {
+  auto work = [&](int worker) {
+    Workspace* workspace = workspaces_[static_cast<std::size_t>(worker)].get();
     for (;;) {
       const std::size_t i = next.fetch_add(1);
       if (i >= n || failed.load()) return;
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        out[i] = problem_.Evaluate(xs[i]);
-        seconds[i] = Seconds(t0, std::chrono::steady_clock::now());
+        out[i] = problem_.Evaluate(xs[i], workspace);
+        batch_seconds_[i] = Seconds(t0, std::chrono::steady_clock::now());
       } catch (...) {
         // A throwing problem is misuse or a bug; stop the batch and rethrow on the calling thread.
         if (!failed.exchange(true)) error = std::current_exception();
@@ -84,18 +97,17 @@ std::vector<Evaluation> Evaluator::EvaluateBatch(const std::vector<Vector>& xs) 
       }
     }
   };
-  const int workers = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(threads_), n));
-  if (workers <= 1) {
-    work();
+  if (std::min<std::size_t>(static_cast<std::size_t>(threads_), n) <= 1) {
+    work(0);
   } else {
-    std::vector<std::thread> pool;
-    pool.reserve(static_cast<std::size_t>(workers - 1));
-    for (int w = 1; w < workers; ++w) pool.emplace_back(work);
-    work();
-    for (auto& t : pool) t.join();
+    if (!pool_) {
+      own_pool_ = std::make_unique<WorkerPool>(threads_);
+      pool_ = own_pool_.get();
+    }
+    pool_->Run(work);
   }
   if (error) std::rethrow_exception(error);
-  for (std::size_t i = 0; i < n; ++i) Record(xs[i], out[i], seconds[i]);  // index order: deterministic
+  for (std::size_t i = 0; i < n; ++i) Record(xs[i], out[i], batch_seconds_[i]);  // index order: deterministic
   return out;
 }
 
@@ -139,7 +151,7 @@ std::string_view TerminationName(Termination t) {
 SolveResult Solver::Solve(const Problem& problem, const SolveOptions& options, TraceSink* sink) const {
   options.Validate(static_cast<int>(problem.ParameterNames().size()));
   const auto t0 = std::chrono::steady_clock::now();
-  Evaluator evaluator(problem, options.budget, options.threads, sink, options.time_limit_s);
+  Evaluator evaluator(problem, options.budget, options.threads, sink, options.time_limit_s, options.pool);
   SolveResult result;
   SolveOn(evaluator, options, &result);
   result.wall_time_s = Seconds(t0, std::chrono::steady_clock::now());

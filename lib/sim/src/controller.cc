@@ -1,5 +1,7 @@
 #include "qtune/sim/controller.h"
 
+#include "qtune/sim/plant_samples.h"
+
 #include <algorithm>
 #include <cmath>
 #include <mutex>
@@ -31,6 +33,21 @@ void Controller::Validate(std::span<const double> values, std::string_view origi
 }
 
 void Controller::ValidateMore(std::span<const double>, std::string_view) const {}
+
+std::optional<SimulationInfo> Controller::SimulateCascadeSamples(const model::QuadrotorParams& plant,
+                                                                 std::span<const double> values,
+                                                                 const Scenario& scenario,
+                                                                 PlantSampleObserver& observer,
+                                                                 SynthesisInfo* synthesis) const {
+  Trajectory trajectory;
+  const auto sim = SimulateCascade(plant, values, scenario, &trajectory, synthesis);
+  double plant12[12];
+  for (std::size_t i = 0; i < trajectory.size(); ++i) {
+    for (int k = 0; k < 12; ++k) plant12[k] = trajectory.x[k][i];
+    observer.OnSample(trajectory.t[i], plant12);
+  }
+  return sim;
+}
 
 namespace {
 

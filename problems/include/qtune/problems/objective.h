@@ -25,6 +25,7 @@
 #include "qtune/sim/controller.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/sim/scenario.h"
+#include "qtune/sim/step_objective.h"
 
 namespace qtune::problems {
 
@@ -52,7 +53,9 @@ struct ObjectiveParts {
   double settling_penalty = 0.0;
   double rate_penalty = 0.0;
 };
-// J of a successful step evaluation over `horizon` T_f.
+// J of a successful step run over `horizon` T_f (Sec. 2.5.2), from its on-the-fly terms.
+ObjectiveParts Objective(const sim::StepObjectiveTerms& terms, const ObjectiveWeights& w, double horizon);
+// The same from a full evaluation (what `evaluate` reports); equal to the above for the same run.
 ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w, double horizon);
 
 // weight * metric. `undefined`: the value used when the metric is undefined for a candidate (e.g. 2 T_f for a
@@ -122,14 +125,18 @@ class BoundObjective {
   // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status and
   // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls"; with a flip
   // margin penalty also "flip_margin" and "margin_penalty").
-  opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const;
+  // `scratch` (optional): a trajectory the evaluation may record into, reused by the caller so that repeated
+  // evaluations stop allocating (J records none; without one, weighted sums use a per-thread trajectory).
+  opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                           sim::Trajectory* scratch = nullptr) const;
   const ObjectiveSpec& spec() const { return spec_; }
   const sim::Scenario& scenario() const { return scenario_; }
 
   struct Accessor;  // how a metric is read from an evaluation (objective.cc)
 
  private:
-  opt::Evaluation EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set) const;
+  opt::Evaluation EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
+                               sim::Trajectory* scratch) const;
   ObjectiveSpec spec_;
   sim::Scenario scenario_;
   std::optional<sim::Scenario> margin_scenario_;

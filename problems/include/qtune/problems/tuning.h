@@ -51,9 +51,13 @@ class TuningProblem : public opt::Problem {
   const model::QuadrotorParams& plant() const { return plant_; }
   // The parameter set of a decision vector (validated; throws qtune::InvalidInput naming `name`).
   sim::ParameterSet ToParameterSet(const opt::Vector& x, std::string name) const;
+  // One worker's scratch: the candidate's parameter set and a trajectory for objectives that record one (weighted
+  // sums; J accumulates on the fly and records nothing). Both keep their capacity between evaluations.
+  std::unique_ptr<opt::Workspace> MakeWorkspace() const override;
 
  private:
   opt::Evaluation DoEvaluate(const opt::Vector& x) const override;
+  opt::Evaluation DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace) const override;
   const sim::Controller* controller_;
   model::QuadrotorParams plant_;
   BoundObjective objective_;

@@ -118,6 +118,22 @@ class DenseStep {
     }
     *y = y0_ + w[0] * k_[0] + w[2] * k_[2] + w[3] * k_[3] + w[4] * k_[4] + w[5] * k_[5] + w[6] * k_[6];
   }
+  // Components first .. first + count - 1 of the same interpolant, into out[0 .. count): for an observer that
+  // needs a few states of a larger system. Each component is computed with the operations of Evaluate in the
+  // same order, so the values equal Evaluate's bit for bit.
+  void EvaluateRange(double t, int first, int count, double* out) const {
+    assert(first >= 0 && count >= 0 && first + count <= N);
+    const double s = (t - t0_) / h_;
+    double w[7];
+    for (int i = 0; i < 7; ++i) {
+      const auto& b = DormandPrinceTableau::bi[i];
+      w[i] = h_ * s * (b[0] + s * (b[1] + s * (b[2] + s * b[3])));
+    }
+    for (int c = first; c < first + count; ++c) {
+      out[c - first] = y0_[c] + w[0] * k_[0][c] + w[2] * k_[2][c] + w[3] * k_[3][c] + w[4] * k_[4][c] +
+                       w[5] * k_[5][c] + w[6] * k_[6][c];
+    }
+  }
 
  private:
   double t0_, h_, t_end_;

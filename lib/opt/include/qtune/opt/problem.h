@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -98,6 +99,14 @@ struct Evaluation {
   Metrics metrics;
 };
 
+// Scratch state of one worker for one problem (the Model/Data split of Pinocchio: the Problem is immutable and
+// shared by every thread; a Workspace belongs to one thread at a time and is passed to each evaluation it runs,
+// so buffers keep their capacity and the hot path allocates nothing). Problems derive their own.
+class Workspace {
+ public:
+  virtual ~Workspace() = default;
+};
+
 class Problem {
  public:
   virtual ~Problem() = default;
@@ -110,11 +119,20 @@ class Problem {
   // is immutable after construction. Throws qtune::InvalidInput for a wrong size; a non-finite x gives
   // kInvalidPoint with the problem's failure penalty.
   Evaluation Evaluate(const Vector& x) const;
+  // The same with the caller's workspace, made by this problem's MakeWorkspace (or null: as Evaluate(x)). The
+  // workspace must not be in use by another thread during the call. The Evaluator keeps one per worker.
+  Evaluation Evaluate(const Vector& x, Workspace* workspace) const;
+  // A fresh workspace for one worker; nullptr (the default) for problems that need none. Results never depend on
+  // the workspace or on what it held before: a workspace is scratch space, not state.
+  virtual std::unique_ptr<Workspace> MakeWorkspace() const;
   // The finite cost given to failed evaluations.
   virtual double FailurePenalty() const { return 1e6; }
 
  private:
+  // Evaluates a checked point (right size, finite). DoEvaluateIn gets the workspace of Evaluate(x, workspace);
+  // its default ignores it. A problem with a workspace overrides both (DoEvaluate with a temporary workspace).
   virtual Evaluation DoEvaluate(const Vector& x) const = 0;
+  virtual Evaluation DoEvaluateIn(const Vector& x, Workspace& workspace) const;
 };
 
 }  // namespace qtune::opt

@@ -10,17 +10,23 @@
 // solver asks for, finite-difference probes included, goes through it and is counted and traced.
 // Thread safety. An Evaluator belongs to one solver run and is used from that run's thread; it runs the
 // problem's Evaluate on its worker threads, which Problem::Evaluate allows.
+// Workers and workspaces. The worker threads of a run are a WorkerPool (worker_pool.h): the caller's (shared
+// across runs, SolveOptions::pool) or the Evaluator's own, started at its first parallel batch and kept until
+// the Evaluator is destroyed. The Evaluator owns one Problem::MakeWorkspace per worker, made once; worker w
+// always evaluates in workspace w (the calling thread, for Evaluate and serial batches, in workspace 0).
 #pragma once
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cstdint>
+#include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "qtune/opt/problem.h"
+#include "qtune/opt/worker_pool.h"
 
 namespace qtune::opt {
 
@@ -54,8 +60,14 @@ class TraceSink {
 
 class Evaluator {
  public:
-  // threads >= 1; budget >= 1; sink may be null. time_limit_s <= 0: none.
-  Evaluator(const Problem& problem, long budget, int threads, TraceSink* sink, double time_limit_s = 0.0);
+  // threads >= 1; budget >= 1; sink may be null. time_limit_s <= 0: none. pool: worker threads to use (not owned,
+  // must outlive the Evaluator; its size is then the thread count, `threads` is ignored); null: the Evaluator
+  // starts `threads` - 1 of its own when a batch first needs them.
+  Evaluator(const Problem& problem, long budget, int threads, TraceSink* sink, double time_limit_s = 0.0,
+            WorkerPool* pool = nullptr);
+  ~Evaluator();
+  Evaluator(const Evaluator&) = delete;
+  Evaluator& operator=(const Evaluator&) = delete;
 
   const Problem& problem() const { return problem_; }
   const Bounds& bounds() const { return bounds_; }
@@ -85,11 +97,16 @@ class Evaluator {
 
  private:
   void Record(const Vector& x, const Evaluation& e, double seconds);
+  Workspace* WorkspaceOf(int worker);
 
   const Problem& problem_;
   Bounds bounds_;
   long budget_;
   int threads_;
+  WorkerPool* pool_;                        // the caller's, or own_pool_ once started
+  std::unique_ptr<WorkerPool> own_pool_;
+  std::vector<std::unique_ptr<Workspace>> workspaces_;  // one per worker, made on first use
+  std::vector<double> batch_seconds_;       // kept between batches
   TraceSink* sink_;
   double time_limit_s_;
   std::chrono::steady_clock::time_point start_;
@@ -107,6 +124,9 @@ struct SolveOptions {
   double time_limit_s = 0.0;  // 0: none
   int population = 30;        // population-based solvers (Sec. 2.5.3)
   std::vector<Vector> initial_points;  // evaluated first (population solvers seed their population with them)
+  // Worker threads shared across runs (a study keeps one for all its runs); not owned, must outlive the run.
+  // Null: each run starts its own `threads` - 1 threads. With a pool, its size is the thread count.
+  WorkerPool* pool = nullptr;
   // Throws qtune::InvalidInput naming the field ("budget: ...", "population: ..."): a library message; the CLI
   // maps the field to its option (cli/common.h ValidateSolveOptions).
   void Validate(int dimension) const;

@@ -30,6 +30,8 @@
 
 namespace qtune::sim {
 
+class PlantSampleObserver;  // qtune/sim/plant_samples.h
+
 // One tunable parameter of a configuration.
 struct ParameterSpec {
   std::string name;          // key in parameter files and decision-vector label, e.g. "kp_o"
@@ -89,6 +91,15 @@ class Controller {
   virtual std::optional<SimulationInfo> SimulateCascade(const model::QuadrotorParams& plant,
                                                         std::span<const double> values, const Scenario& scenario,
                                                         Trajectory* trajectory, SynthesisInfo* synthesis) const = 0;
+  // The same run with the plant states handed to `observer` at the sample times instead of recorded
+  // (qtune/sim/plant_samples.h): the objective's path, which needs no trajectory and no controller outputs. The
+  // default records a Trajectory with SimulateCascade and replays it (correct, not fast); CascadeController
+  // overrides it with a run that stores nothing. Allocates nothing beyond the synthesis step's own work there.
+  virtual std::optional<SimulationInfo> SimulateCascadeSamples(const model::QuadrotorParams& plant,
+                                                               std::span<const double> values,
+                                                               const Scenario& scenario,
+                                                               PlantSampleObserver& observer,
+                                                               SynthesisInfo* synthesis) const;
   // The law for the attitude-only plant (D3), synthesis included; nullptr (status in *synthesis) if the
   // synthesis failed. Validates `values` as SimulateCascade does.
   virtual std::unique_ptr<const PreparedAttitudeLaw> PrepareAttitude(const model::QuadrotorParams& plant,

@@ -24,6 +24,7 @@
 
 #include "qtune/control/outer_loop.h"
 #include "qtune/sim/controller.h"
+#include "qtune/sim/plant_samples.h"
 
 namespace qtune::sim {
 
@@ -44,12 +45,18 @@ class CascadeController final : public Controller {
   std::optional<SimulationInfo> SimulateCascade(const model::QuadrotorParams& plant, std::span<const double> values,
                                                 const Scenario& scenario, Trajectory* trajectory,
                                                 SynthesisInfo* synthesis) const override {
-    Validate(values, "parameter set");
-    const std::optional<Law> law = Traits::MakeLaw(plant, values, synthesis);
-    if (!law) return std::nullopt;
-    const control::OuterLoop outer(Traits::OuterGains(values), CascadeOuterLimits(plant), plant.mass, plant.gravity);
-    const CascadeLoop<Law> loop(plant, outer, *law, scenario.reference, scenario.wind);
-    return Simulate(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, trajectory);
+    return OnCascade(plant, values, scenario, synthesis, [&](const auto& loop) {
+      return Simulate(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, trajectory);
+    });
+  }
+
+  std::optional<SimulationInfo> SimulateCascadeSamples(const model::QuadrotorParams& plant,
+                                                       std::span<const double> values, const Scenario& scenario,
+                                                       PlantSampleObserver& observer,
+                                                       SynthesisInfo* synthesis) const override {
+    return OnCascade(plant, values, scenario, synthesis, [&](const auto& loop) {
+      return SimulatePlantSamples(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, observer);
+    });
   }
 
   std::unique_ptr<const PreparedAttitudeLaw> PrepareAttitude(const model::QuadrotorParams& plant,
@@ -67,6 +74,19 @@ class CascadeController final : public Controller {
   }
 
  private:
+  // Validates the values, builds the law (its synthesis into *synthesis) and the cascade, and runs `run` on it;
+  // nullopt if the synthesis failed.
+  template <class Run>
+  std::optional<SimulationInfo> OnCascade(const model::QuadrotorParams& plant, std::span<const double> values,
+                                          const Scenario& scenario, SynthesisInfo* synthesis, Run&& run) const {
+    Validate(values, "parameter set");
+    const std::optional<Law> law = Traits::MakeLaw(plant, values, synthesis);
+    if (!law) return std::nullopt;
+    const control::OuterLoop outer(Traits::OuterGains(values), CascadeOuterLimits(plant), plant.mass, plant.gravity);
+    const CascadeLoop<Law> loop(plant, outer, *law, scenario.reference, scenario.wind);
+    return run(loop);
+  }
+
   class Prepared final : public PreparedAttitudeLaw {
    public:
     explicit Prepared(Law law) : law_(std::move(law)) {}
