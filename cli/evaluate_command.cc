@@ -52,7 +52,9 @@ int RunEvaluate(const EvaluateOptions& o) {
   // The paper's values apply to its own protocol only: the shipped scenario, the Table 2 plant, Table 4 settings.
   const bool paper_protocol = o.plant.empty() && !o.solver.Any() && IsShippedScenarioName(o.scenario);
   const auto published = paper_protocol ? PublishedResults(scenario.name, set) : std::nullopt;
-  if (!o.trajectory.empty()) io::WriteTrajectoryCsv(trajectory, o.trajectory, o.output_interval);
+  // The CSV also carries the wind force of the run and the inputs as fractions of their bounds (for plots).
+  if (!o.trajectory.empty())
+    io::WriteTrajectoryCsv(trajectory, o.trajectory, o.output_interval, {scenario.wind, plant.InputBounds()});
 
   if (format == Format::kJson) {
     if (published) doc["published"] = *published;

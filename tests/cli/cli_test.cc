@@ -263,7 +263,7 @@ TEST_F(Cli, EvaluateWritesTheTrajectoryCsv) {
   ASSERT_GT(lines.size(), 100u);
   EXPECT_EQ(lines[0].rfind("t,X,Y,Z", 0), 0u) << lines[0];
   const std::size_t columns = Split(lines[0], ',').size();
-  EXPECT_EQ(columns, 24u);
+  EXPECT_EQ(columns, 31u);  // the 24 standard columns, the wind force (3) and the normalized inputs (4)
   double previous = -1.0;
   std::size_t bad_rows = 0, not_increasing = 0;
   for (std::size_t i = 1; i < lines.size(); ++i) {
@@ -1078,6 +1078,49 @@ TEST_F(Cli, TrajectoryOnAnOutputGridAndEmptyNumbersRejected) {
         std::vector<std::string>{"evaluate", "--params", "pid-pso", "--scenario", "s1", "--trajectory", file.string(),
                                  "--output-interval", ""}})
     ExpectError(Run(args), 2, {"empty value"});
+}
+
+// The CSV's plot channels against the run's own metrics: the wind force is the D2 force mid-window and 0 far
+// outside it, and the trapezoid of sum (U_i/Ubar_i)^2 on the 10 ms grid is the JSON's J_u to 0.5 %.
+TEST_F(Cli, TrajectoryCarriesTheWindForceAndTheNormalizedInputs) {
+  const fs::path file = dir_ / "d2-lqr.csv";
+  const Result r = Run({"evaluate", "--params", "lqr-pso", "--scenario", "d2", "--format", "json", "--trajectory",
+                        file.string(), "--output-interval", "0.01"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = ParseJson(r);
+  const auto lines = Lines(ReadAll(file));
+  ASSERT_EQ(lines.size(), 1u + 3501u);
+  const auto header = Split(lines[0], ',');
+  ASSERT_EQ(header.size(), 31u);
+  EXPECT_EQ(header[24], "Fw_x");
+  EXPECT_EQ(header[27], "U1_n");
+  EXPECT_EQ(header[30], "U4_n");
+  const double bounds[4] = {17.658, 8.829, 8.829, 1.177};  // Table 2
+  double ju = 0.0, t_prev = 0.0, rate_prev = 0.0;
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const auto f = Split(lines[k], ',');
+    ASSERT_EQ(f.size(), 31u) << lines[k];
+    const double t = std::stod(f[0]);
+    const double fw[3] = {std::stod(f[24]), std::stod(f[25]), std::stod(f[26])};
+    if (t < 12.9 || t > 26.1) {  // the gate is exactly 0 more than 20 tau_g = 5 s outside the window
+      for (double v : fw) EXPECT_EQ(v, 0.0) << t;
+    }
+    if (t > 19.2 && t < 19.8) {  // the gate is within 2e-4 of 1
+      EXPECT_NEAR(fw[0], 2.5, 1e-3) << t;
+      EXPECT_NEAR(fw[1], -1.0, 1e-3) << t;
+      EXPECT_NEAR(fw[2], -2.6, 1e-3) << t;
+    }
+    double rate = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const double un = std::stod(f[27 + i]);
+      EXPECT_NEAR(un, std::stod(f[13 + i]) / bounds[i], 1e-9);
+      rate += un * un;
+    }
+    if (k > 1) ju += 0.5 * (t - t_prev) * (rate + rate_prev);
+    t_prev = t;
+    rate_prev = rate;
+  }
+  EXPECT_NEAR(ju, j["effort_normalized"].get<double>(), 5e-3 * j["effort_normalized"].get<double>());
 }
 
 TEST_F(Cli, EnvelopeJsonAndBadInput) {

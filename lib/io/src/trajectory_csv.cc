@@ -13,7 +13,13 @@
 namespace qtune::io {
 
 void WriteTrajectoryCsv(const sim::Trajectory& tr, const std::filesystem::path& file,
-                        std::optional<double> output_interval) {
+                        std::optional<double> output_interval, const TrajectoryExtras& extras) {
+  if (extras.input_bounds) {
+    for (int i = 0; i < 4; ++i) {
+      const double b = (*extras.input_bounds)[i];
+      RequireFormat(std::isfinite(b) && b > 0.0, "input bounds", "must be positive finite numbers, got {}", b);
+    }
+  }
   if (output_interval) {
     const double dt = *output_interval;
     RequireFormat(std::isfinite(dt) && dt > 0.0, "output interval", "must be a positive number of seconds, got {}", dt);
@@ -24,8 +30,17 @@ void WriteTrajectoryCsv(const sim::Trajectory& tr, const std::filesystem::path& 
   if (!raw) throw InvalidInput(fmt::format("{}: cannot write file", file.string()));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(raw, &std::fclose);
   try {
-  fmt::print(out.get(),
-             "t,X,Y,Z,Vx,Vy,Vz,phi,theta,psi,p,q,r,U1,U2,U3,U4,Xd,Yd,Zd,psi_d,phi_ref,theta_ref,psi_ref\n");
+  fmt::print(out.get(), "t,X,Y,Z,Vx,Vy,Vz,phi,theta,psi,p,q,r,U1,U2,U3,U4,Xd,Yd,Zd,psi_d,phi_ref,theta_ref,psi_ref{}{}\n",
+             extras.wind ? ",Fw_x,Fw_y,Fw_z" : "", extras.input_bounds ? ",U1_n,U2_n,U3_n,U4_n" : "");
+  // The optional channels of a row at time t whose inputs are u[0..3].
+  auto print_extras = [&](double t, const double* u) {
+    if (extras.wind) {
+      const Eigen::Vector3d f = extras.wind->ForceAt(t);
+      fmt::print(out.get(), ",{:.17g},{:.17g},{:.17g}", f[0], f[1], f[2]);
+    }
+    if (extras.input_bounds)
+      for (int k = 0; k < 4; ++k) fmt::print(out.get(), ",{:.17g}", u[k] / (*extras.input_bounds)[k]);
+  };
   if (!output_interval) {
     for (std::size_t i = 0; i < tr.size(); ++i) {
       fmt::print(out.get(), "{:.17g}", tr.t[i]);
@@ -33,6 +48,8 @@ void WriteTrajectoryCsv(const sim::Trajectory& tr, const std::filesystem::path& 
       for (const auto& v : tr.u) fmt::print(out.get(), ",{:.17g}", v[i]);
       for (const auto& v : tr.ref) fmt::print(out.get(), ",{:.17g}", v[i]);
       for (const auto& v : tr.eta_ref) fmt::print(out.get(), ",{:.17g}", v[i]);
+      const double u[4] = {tr.u[0][i], tr.u[1][i], tr.u[2][i], tr.u[3][i]};
+      print_extras(tr.t[i], u);
       fmt::print(out.get(), "\n");
     }
   } else if (tr.size() > 0) {
@@ -46,11 +63,14 @@ void WriteTrajectoryCsv(const sim::Trajectory& tr, const std::filesystem::path& 
       const std::size_t j = std::min(i + 1, tr.size() - 1);
       const double w = (j == i || tr.t[j] == tr.t[i]) ? 0.0 : std::clamp((t - tr.t[i]) / (tr.t[j] - tr.t[i]), 0.0, 1.0);
       auto at = [&](const std::vector<double>& v) { return v[i] + w * (v[j] - v[i]); };
-      fmt::print(out.get(), "{:.17g}", std::min(t, t1));
+      const double t_row = std::min(t, t1);
+      fmt::print(out.get(), "{:.17g}", t_row);
       for (const auto& v : tr.x) fmt::print(out.get(), ",{:.17g}", at(v));
       for (const auto& v : tr.u) fmt::print(out.get(), ",{:.17g}", at(v));
       for (const auto& v : tr.ref) fmt::print(out.get(), ",{:.17g}", at(v));
       for (const auto& v : tr.eta_ref) fmt::print(out.get(), ",{:.17g}", at(v));
+      const double u[4] = {at(tr.u[0]), at(tr.u[1]), at(tr.u[2]), at(tr.u[3])};
+      print_extras(t_row, u);
       fmt::print(out.get(), "\n");
     }
   }
