@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs qtune's build dependencies from Debian 12 packages, only those that are missing (idempotent).
+# Installs qtune's build dependencies from Debian 12 packages (and python3-matplotlib for scripts/figures.sh),
+# only those that are missing (idempotent).
 # Needs root (apt-get) when something is missing; does nothing otherwise.
 set -euo pipefail
 
@@ -9,6 +10,7 @@ packages=(
   liblapacke-dev libnlopt-dev libceres-dev coinor-libipopt-dev
   libgtest-dev libbenchmark-dev
   libboost-math-dev libsqlite3-dev libssl-dev libopenmpi-dev openmpi-bin
+  python3-matplotlib
 )
 
 missing=()

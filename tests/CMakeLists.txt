@@ -32,6 +32,7 @@ endif()
 find_package(SQLite3 REQUIRED)  # the store tests make databases of their own
 qtune_test_folder(study qtune::study qtune::problems qtune::solvers qtune::io SQLite::SQLite3)
 add_subdirectory(cli)
+add_subdirectory(figures)  # scripts/figures.sh end to end (python3-matplotlib)
 
 # The installed package: cmake --install, then an example study built against it (examples/custom_study). In a
 # sanitizer build the installed libraries are instrumented, so the example is compiled with the same flags.
