@@ -40,7 +40,7 @@ try:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.colors import ListedColormap, LogNorm
+    from matplotlib.colors import LogNorm
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
     from mpl_toolkits.mplot3d import Axes3D  # noqa: F401 (registers the 3-D projection)
@@ -918,5 +918,7 @@ if __name__ == "__main__":
         main(sys.argv[1:])
     except FigureError as e:
         fail(e)
+    except OSError as e:
+        fail(f"cannot write a figure: {e}")
     except (KeyError, TypeError, ValueError, IndexError) as e:
         fail(f"unexpected content in the data ({type(e).__name__}: {e}); rerun scripts/figures.sh")

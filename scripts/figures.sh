@@ -12,7 +12,8 @@
 #   --study DIR         a study directory (`qtune study run ... --out DIR`): convergence as median and IQR over
 #                       its seeds, and its ECDFs (instead of the reproduce runs)
 #   --study-export DIR  the same from an existing `qtune study export DIR --format csv --out ...` directory
-#   --data DIR          plot an existing data directory (an earlier OUT_DIR/data) without running qtune
+#   --data DIR          plot an existing data directory (an earlier OUT_DIR/data) without running qtune (its
+#                       study-csv/ and reproduce.json included)
 #   --quick             coarse and small, for tests: D3 every 30 deg, the envelope every 45 deg to 5 %, and the
 #                       smoke study (data/studies/smoke.json) instead of reproduce
 #   --so3               also the fifth controller, PID-SO3 (so3-baseline), in the response, sweep and envelope
@@ -64,6 +65,7 @@ plot_args=()
 
 if [ -n "$data_in" ]; then
   # Plot only: the data directory must hold what an earlier run wrote.
+  [ -z "$reproduce$study$study_export" ] || die "--data plots an existing data directory: no --reproduce, --study or --study-export with it"
   [ -d "$data_in" ] || die "--data $data_in: no such directory"
   mkdir -p "$out" || die "cannot create $out"
   exec "$python" "$here/figures.py" --data "$data_in" --out "$out" "${plot_args[@]}"

@@ -3,7 +3,8 @@
 # The main job is `qtune reproduce`: the 8 tuning runs of Table 6 and Tables 6-10 with the selected sets, beside
 # the paper's values. Then the published PSO sets of all four configurations on S1, D1, D2 (Tables 7-9, A5, A6)
 # and D3 (Table 10), and the objective J of every published set (Table 6), also beside the paper's values.
-# JSON results go to out/ (or $QTUNE_OUT).
+# JSON results go to out/ (or $QTUNE_OUT). Last, the figures (scripts/figures.sh, docs/figures.md) in out/figures,
+# from the reproduce runs above and new runs of the published sets.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -28,4 +29,5 @@ for c in pid lqr hinf smc; do
     "$qtune" objective --controller "$c" --params "$c-$s"
   done
 done
-echo "run: JSON results in $out/" >&2
+bash scripts/figures.sh --qtune "$qtune" --reproduce "$out/reproduce" "$out/figures"
+echo "run: JSON results in $out/, figures in $out/figures/" >&2

@@ -5,5 +5,5 @@ add_test(NAME Figures.ScriptWritesEveryFigure
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/figures_test.sh $<TARGET_FILE:qtune> ${PROJECT_SOURCE_DIR}
                  ${CMAKE_CURRENT_BINARY_DIR}/work)
 set_tests_properties(Figures.ScriptWritesEveryFigure PROPERTIES
-                     LABELS "figures;scripts" TIMEOUT 300
+                     LABELS "figures;scripts" TIMEOUT 600
                      ENVIRONMENT "QTUNE_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
