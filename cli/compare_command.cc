@@ -28,6 +28,7 @@ struct CompareOptions {
   int threads = 1;
   int population = 30;
   bool quiet = false;
+  bool no_prune = false;
 };
 
 // Best cost so far after each evaluation.
@@ -69,6 +70,7 @@ int RunCompare(const CompareOptions& o) {
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
   options.population = o.population;
+  options.prune = !o.no_prune;
   ValidateSolveOptions(options, problem->Dimension());
   if (!o.out.empty()) {
     std::error_code ec;
@@ -99,6 +101,8 @@ int RunCompare(const CompareOptions& o) {
                     {"best_cost", Number(r.best.cost)},
                     {"best_status", std::string(opt::EvalStatusName(r.best.status))},
                     {"evaluations", r.evaluations},
+                    {"evaluations_pruned", r.evaluations_pruned},
+                    {"rhs_calls", Number(r.rhs_calls)},
                     {"population", options.population},
                     {"wall_time_s", Number(r.wall_time_s)},
                     {"termination", std::string(opt::TerminationName(r.termination))},
@@ -167,6 +171,9 @@ Run SetupCompare(CLI::App& app) {
   sub->add_option("--out", o->out, "Directory for convergence.csv and the traces")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
+  sub->add_flag("--no-prune", o->no_prune,
+                "Evaluate every candidate to the end (PSO stops those provably worse than their particle's best "
+                "by default; the results are identical)");
   return [o] { return RunCompare(*o); };
 }
 

@@ -33,6 +33,7 @@ struct OptimizeOptions {
   double time_limit = 0.0;
   std::string out;
   bool quiet = false;
+  bool no_prune = false;
   std::string format = "table";
 };
 
@@ -58,6 +59,7 @@ int RunOptimize(const OptimizeOptions& o) {
   options.threads = o.threads;
   options.population = o.population;
   options.time_limit_s = o.time_limit;
+  options.prune = !o.no_prune;
   ValidateSolveOptions(options, static_cast<int>(problem->ParameterNames().size()));
 
   std::unique_ptr<opt::CsvTraceSink> csv;
@@ -86,6 +88,8 @@ int RunOptimize(const OptimizeOptions& o) {
               {"seed", options.seed},
               {"threads", options.threads},
               {"evaluations", r.evaluations},
+              {"evaluations_pruned", r.evaluations_pruned},
+              {"rhs_calls", Number(r.rhs_calls)},
               {"iterations", r.iterations},
               {"termination", std::string(opt::TerminationName(r.termination))},
               {"message", r.message},
@@ -148,6 +152,9 @@ Run SetupOptimize(CLI::App& app) {
   sub->add_option("--out", o->out, "Directory for trace.csv, summary.json and best-params.json")->check(NonEmpty());
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
+  sub->add_flag("--no-prune", o->no_prune,
+                "Evaluate every candidate to the end (PSO stops those provably worse than their particle's best "
+                "by default; the results are identical)");
   return [o] { return RunOptimize(*o); };
 }
 

@@ -410,8 +410,9 @@ std::optional<opt::EvalStatus> FailureOf(const sim::SynthesisInfo& synthesis, co
 }  // namespace
 
 opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
-                                         sim::Trajectory* scratch) const {
-  opt::Evaluation out = EvaluateBase(plant, set, scratch);
+                                         sim::Trajectory* scratch, double prune_above) const {
+  // A pruned J is below J + the margin penalty too (the penalty is >= 0): the envelope is skipped with it.
+  opt::Evaluation out = EvaluateBase(plant, set, scratch, prune_above);
   if (!spec_.flip_margin || out.status != opt::EvalStatus::kOk) return out;
   // The coarse envelope, on this thread (the Evaluator parallelizes over candidates).
   const FlipMarginPenalty& f = *spec_.flip_margin;
@@ -436,8 +437,25 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
   return out;
 }
 
+namespace {
+// Stops a J run once J of the lower bounds of its terms exceeds the threshold (step_objective.h): J is
+// non-decreasing in every term, its weights being non-negative (ObjectiveWeights::Validate).
+class JAbove final : public sim::StepObjectiveStop {
+ public:
+  JAbove(const ObjectiveWeights& weights, double horizon, double threshold)
+      : weights_(weights), horizon_(horizon), threshold_(threshold) {}
+  bool ShouldStop(const sim::StepObjectiveTerms& bounds) const override {
+    return Objective(bounds, weights_, horizon_).total > threshold_;
+  }
+
+ private:
+  const ObjectiveWeights& weights_;
+  double horizon_, threshold_;
+};
+}  // namespace
+
 opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
-                                             sim::Trajectory* scratch) const {
+                                             sim::Trajectory* scratch, double prune_above) const {
   opt::Evaluation out;
   out.cost = spec_.failure_penalty;
   auto fail = [&](opt::EvalStatus status) {
@@ -447,7 +465,19 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
   };
   if (spec_.kind == ObjectiveSpec::Kind::kJ) {
     // On the fly: no trajectory, no controller outputs at the samples (qtune/sim/step_objective.h).
-    const sim::StepObjectiveTerms e = sim::EvaluateStepObjective(plant, set.Of(), set.values, scenario_);
+    const JAbove stop(spec_.weights, scenario_.horizon, prune_above);
+    // A run that would fail costs the failure penalty whatever its J so far: pruning is exact only while that
+    // penalty cannot be below the threshold either.
+    const bool prune = std::isfinite(prune_above) && prune_above <= spec_.failure_penalty;
+    const sim::StepObjectiveTerms e =
+        sim::EvaluateStepObjective(plant, set.Of(), set.values, scenario_, prune ? &stop : nullptr);
+    if (e.stopped) {
+      FailureOf(e.synthesis, e.sim, &out);  // steps, rhs_calls, gamma
+      const ObjectiveParts bound = Objective(e, spec_.weights, scenario_.horizon);
+      out.status = opt::EvalStatus::kPruned;
+      out.cost = bound.total;  // a lower bound of J, > prune_above
+      return out;
+    }
     if (const auto failed = FailureOf(e.synthesis, e.sim, &out)) return fail(*failed);
     const ObjectiveParts j = Objective(e, spec_.weights, scenario_.horizon);
     if (!std::isfinite(j.total)) return fail(opt::EvalStatus::kSimulationFailed);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <system_error>
 
 #include <nlohmann/json.hpp>
@@ -89,10 +90,11 @@ std::unique_ptr<opt::Workspace> TuningProblem::MakeWorkspace() const {
 
 opt::Evaluation TuningProblem::DoEvaluate(const opt::Vector& x) const {
   const auto workspace = MakeWorkspace();
-  return DoEvaluateIn(x, *workspace);
+  return DoEvaluateIn(x, *workspace, std::numeric_limits<double>::infinity());
 }
 
-opt::Evaluation TuningProblem::DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace) const {
+opt::Evaluation TuningProblem::DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace,
+                                            double prune_above) const {
   if (!bounds_.Contains(x)) {
     // Solvers project onto the box; a point outside it is not part of the problem.
     opt::Evaluation out;
@@ -103,7 +105,7 @@ opt::Evaluation TuningProblem::DoEvaluateIn(const opt::Vector& x, opt::Workspace
   // The values are validated where the cascade is built (Controller::SimulateCascade), once.
   auto& w = static_cast<TuningWorkspace&>(workspace);
   w.set.values.assign(x.data(), x.data() + x.size());
-  return objective_.Evaluate(plant_, w.set, &w.trajectory);
+  return objective_.Evaluate(plant_, w.set, &w.trajectory, prune_above);
 }
 
 ObjectiveSettings DefaultObjectiveSettings() {

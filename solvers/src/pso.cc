@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <utility>
 #include <vector>
@@ -98,11 +99,15 @@ void Pso::DoSolve(opt::Evaluator& evaluator, const opt::SolveOptions& options,
       }
     }
 
-    const std::vector<opt::Evaluation> evals = evaluator.EvaluateBatch(position);
+    // The exact early stop: a particle only compares its new cost with its own best (strictly), so a cost that
+    // provably exceeds best_cost[i] cannot change the swarm; the problem may stop such an evaluation (kPruned).
+    const std::vector<opt::Evaluation> evals =
+        options.prune ? evaluator.EvaluateBatch(position, best_cost) : evaluator.EvaluateBatch(position);
     if (evals.empty()) break;  // time limit reached between the check above and the batch
     const double previous_best = best_cost[g];
     for (std::size_t i = 0; i < evals.size(); ++i) {
-      if (evals[i].cost < best_cost[i]) {  // strict improvement (Sec. 2.5.5)
+      if (evals[i].cost < best_cost[i]) {  // strict improvement (Sec. 2.5.5); a pruned cost is > best_cost[i]
+        assert(evals[i].status != opt::EvalStatus::kPruned);
         best[i] = position[i];
         best_cost[i] = evals[i].cost;
       }

@@ -118,7 +118,7 @@ class WorkspaceProbe : public Problem {
     e.cost = x[0];
     return e;
   }
-  Evaluation DoEvaluateIn(const Vector& x, Workspace& workspace) const override {
+  Evaluation DoEvaluateIn(const Vector& x, Workspace& workspace, double) const override {
     auto& s = static_cast<Scratch&>(workspace);
     std::this_thread::sleep_for(std::chrono::microseconds(100));
     {

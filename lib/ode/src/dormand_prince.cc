@@ -11,6 +11,7 @@ std::string_view StatusName(Status status) {
     case Status::kStepSizeUnderflow: return "step_size_underflow";
     case Status::kRhsCallCap: return "rhs_call_cap";
     case Status::kNonFinite: return "non_finite";
+    case Status::kStopped: return "stopped";
   }
   return "unknown";
 }

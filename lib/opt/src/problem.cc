@@ -68,20 +68,21 @@ std::string_view EvalStatusName(EvalStatus s) {
     case EvalStatus::kSynthesisFailed: return "synthesis_failed";
     case EvalStatus::kInvalidPoint: return "invalid_point";
     case EvalStatus::kMetricUndefined: return "metric_undefined";
+    case EvalStatus::kPruned: return "pruned";
   }
   return "unknown";
 }
 
 EvalStatus ParseEvalStatus(std::string_view name) {
   for (const EvalStatus s : {EvalStatus::kOk, EvalStatus::kSimulationFailed, EvalStatus::kSynthesisFailed,
-                             EvalStatus::kInvalidPoint, EvalStatus::kMetricUndefined})
+                             EvalStatus::kInvalidPoint, EvalStatus::kMetricUndefined, EvalStatus::kPruned})
     if (name == EvalStatusName(s)) return s;
   throw InvalidInput(fmt::format("unknown evaluation status '{}'", Printable(name)));
 }
 
 Evaluation Problem::Evaluate(const Vector& x) const { return Evaluate(x, nullptr); }
 
-Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace) const {
+Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace, double prune_above) const {
   const int n = Dimension();
   if (x.size() != n)
     throw InvalidInput(fmt::format("problem {}: decision vector has {} entries, expected {}", Name(), x.size(), n));
@@ -91,7 +92,8 @@ Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace) const {
     e.status = EvalStatus::kInvalidPoint;
     return e;
   }
-  Evaluation e = workspace ? DoEvaluateIn(x, *workspace) : DoEvaluate(x);
+  Require(!std::isnan(prune_above), "Problem::Evaluate: prune_above", "is NaN");
+  Evaluation e = workspace ? DoEvaluateIn(x, *workspace, prune_above) : DoEvaluate(x);
   // A problem must never hand a solver a non-finite cost (docs/model.md section 5): that is a bug in the problem.
   if (!std::isfinite(e.cost)) {
     e.cost = FailurePenalty();
@@ -102,6 +104,6 @@ Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace) const {
 
 std::unique_ptr<Workspace> Problem::MakeWorkspace() const { return nullptr; }
 
-Evaluation Problem::DoEvaluateIn(const Vector& x, Workspace&) const { return DoEvaluate(x); }
+Evaluation Problem::DoEvaluateIn(const Vector& x, Workspace&, double) const { return DoEvaluate(x); }
 
 }  // namespace qtune::opt

@@ -42,7 +42,10 @@ bool Evaluator::TimeLimitReached() const {
 bool Evaluator::Exhausted() const { return remaining() <= 0 || TimeLimitReached(); }
 
 void Evaluator::Record(const Vector& x, const Evaluation& e, double seconds) {
-  if (!has_best_ || e.cost < best_.cost) {
+  if (e.status == EvalStatus::kPruned) ++pruned_;
+  if (const auto rhs = e.metrics.Find("rhs_calls")) rhs_calls_ += *rhs;
+  // A pruned cost is only a lower bound: never the best (it is above a cost already seen, so it could not be).
+  if (e.status != EvalStatus::kPruned && (!has_best_ || e.cost < best_.cost)) {
     has_best_ = true;
     best_x_ = x;
     best_ = e;
@@ -67,7 +70,9 @@ std::optional<Evaluation> Evaluator::Evaluate(const Vector& x) {
   return e;
 }
 
-std::vector<Evaluation> Evaluator::EvaluateBatch(const std::vector<Vector>& xs) {
+std::vector<Evaluation> Evaluator::EvaluateBatch(const std::vector<Vector>& xs, std::span<const double> prune_above) {
+  if (!prune_above.empty() && prune_above.size() != xs.size())
+    throw InvalidInput(fmt::format("EvaluateBatch: {} thresholds for {} points", prune_above.size(), xs.size()));
   if (Exhausted()) return {};
   const std::size_t n = std::min<std::size_t>(xs.size(), static_cast<std::size_t>(remaining()));
   for (std::size_t i = 0; i < n; ++i) {
@@ -88,7 +93,8 @@ std::vector<Evaluation> Evaluator::EvaluateBatch(const std::vector<Vector>& xs) 
       if (i >= n || failed.load()) return;
       try {
         const auto t0 = std::chrono::steady_clock::now();
-        out[i] = problem_.Evaluate(xs[i], workspace);
+        out[i] = problem_.Evaluate(xs[i], workspace,
+                                   prune_above.empty() ? std::numeric_limits<double>::infinity() : prune_above[i]);
         batch_seconds_[i] = Seconds(t0, std::chrono::steady_clock::now());
       } catch (...) {
         // A throwing problem is misuse or a bug; stop the batch and rethrow on the calling thread.
@@ -167,6 +173,8 @@ void Solver::SolveOn(Evaluator& evaluator, const SolveOptions& options, SolveRes
       evaluator.used() < evaluator.budget())
     result->termination = Termination::kTimeLimit;
   result->evaluations = evaluator.used();
+  result->evaluations_pruned = evaluator.pruned();
+  result->rhs_calls = evaluator.rhs_calls();
   if (evaluator.has_best()) {
     result->best_x = evaluator.best_x();
     result->best = evaluator.best();

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -34,8 +35,8 @@ inline double ValueOnPiece(double ta, double va, double tb, double vb, double x)
 
 class StepObjectiveAccumulator final : public PlantSampleObserver {
  public:
-  explicit StepObjectiveAccumulator(const Scenario& scenario)
-      : t0_(scenario.reference.t_step), horizon_(scenario.horizon) {
+  StepObjectiveAccumulator(const Scenario& scenario, const StepObjectiveStop* stop)
+      : t0_(scenario.reference.t_step), horizon_(scenario.horizon), stop_(stop) {
     // StepResponse's own checks, so that a scenario EvaluateStep rejects is rejected here too.
     RequireFinite(t0_, "StepResponse: t0");
     RequirePositive(scenario.band_fraction, "StepResponse: band_fraction");
@@ -69,7 +70,30 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     ++samples_;
   }
 
+  bool Continue(double t) override {
+    if (!stop_ || !band_started_) return true;  // bounds from the step on only
+    StepObjectiveTerms bounds;
+    bounds.defined = true;
+    bounds.iae = iae_;
+    bounds.itae = itae_;
+    for (int j = 0; j < 4; ++j) {
+      const Step& s = step_[j];
+      bounds.overshoot_pct[j] = 100.0 * std::max(0.0, s.peak) / s.mag;
+      // Outside the band at t: it comes back after t or never (then J counts 2 T_f > t - t0).
+      bounds.settling_time[j] = s.band.outside ? t - t0_ : s.band.ever_outside ? s.band.last_entry - t0_ : 0.0;
+    }
+    bounds.omega_rms = std::sqrt(rate_integral_ / horizon_);
+    if (!stop_->ShouldStop(bounds)) return true;
+    stopped_ = bounds;
+    return false;
+  }
+
   StepObjectiveTerms Finish() const {
+    if (stopped_) {
+      StepObjectiveTerms out = *stopped_;
+      out.stopped = true;
+      return out;
+    }
     StepObjectiveTerms out;
     out.defined = samples_ >= 2 && t_ > t0_;
     if (!out.defined) {
@@ -141,6 +165,8 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
   }
 
   double t0_, horizon_;
+  const StepObjectiveStop* stop_;
+  std::optional<StepObjectiveTerms> stopped_;  // the bounds at the stop
   double start_ = 0.0;
   bool pre_step_ = false;
   bool band_started_ = false;
@@ -154,10 +180,11 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
 }  // namespace
 
 StepObjectiveTerms EvaluateStepObjective(const model::QuadrotorParams& plant, const Controller& controller,
-                                         std::span<const double> values, const Scenario& scenario) {
+                                         std::span<const double> values, const Scenario& scenario,
+                                         const StepObjectiveStop* stop) {
   if (scenario.metrics != MetricsKind::kStep)
     throw InvalidInput(fmt::format("scenario {}: is not a step scenario", scenario.name));
-  StepObjectiveAccumulator accumulator(scenario);
+  StepObjectiveAccumulator accumulator(scenario, stop);
   SynthesisInfo synthesis;
   const auto sim = controller.SimulateCascadeSamples(plant, values, scenario, accumulator, &synthesis);
   StepObjectiveTerms out = accumulator.Finish();

@@ -13,6 +13,7 @@
 // Thread safety: an Objective is immutable; Evaluate may run concurrently.
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -127,8 +128,11 @@ class BoundObjective {
   // margin penalty also "flip_margin" and "margin_penalty").
   // `scratch` (optional): a trajectory the evaluation may record into, reused by the caller so that repeated
   // evaluations stop allocating (J records none; without one, weighted sums use a per-thread trajectory).
+  // prune_above: see opt::Problem::Evaluate. Objectives of kind j (with or without a flip-margin penalty) stop a
+  // run once a lower bound of J exceeds it (status kPruned, the bound as cost); weighted sums ignore it.
   opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
-                           sim::Trajectory* scratch = nullptr) const;
+                           sim::Trajectory* scratch = nullptr,
+                           double prune_above = std::numeric_limits<double>::infinity()) const;
   const ObjectiveSpec& spec() const { return spec_; }
   const sim::Scenario& scenario() const { return scenario_; }
 
@@ -136,7 +140,7 @@ class BoundObjective {
 
  private:
   opt::Evaluation EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
-                               sim::Trajectory* scratch) const;
+                               sim::Trajectory* scratch, double prune_above) const;
   ObjectiveSpec spec_;
   sim::Scenario scenario_;
   std::optional<sim::Scenario> margin_scenario_;

@@ -57,7 +57,7 @@ class TuningProblem : public opt::Problem {
 
  private:
   opt::Evaluation DoEvaluate(const opt::Vector& x) const override;
-  opt::Evaluation DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace) const override;
+  opt::Evaluation DoEvaluateIn(const opt::Vector& x, opt::Workspace& workspace, double prune_above) const override;
   const sim::Controller* controller_;
   model::QuadrotorParams plant_;
   BoundObjective objective_;

@@ -29,6 +29,7 @@
 #include <cmath>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include "qtune/core/error.h"
 
@@ -40,6 +41,7 @@ enum class Status {
   kStepSizeUnderflow,   // a step was rejected at the minimum step size 16 eps(t)
   kRhsCallCap,          // the next attempt would exceed Options::max_rhs_calls
   kNonFinite,           // a right-hand side or error estimate was not finite
+  kStopped,             // the observer asked to stop (returned false); Result::t is the end of its last step
 };
 std::string_view StatusName(Status status);
 
@@ -155,6 +157,17 @@ struct NoObserver {
   void operator()(const Step&) {}
 };
 
+// Calls the observer; true unless it returns a bool and that is false (a request to stop).
+template <class Observer, class Step>
+bool Observe(Observer& observe, const Step& step) {
+  if constexpr (std::is_same_v<decltype(observe(step)), bool>) {
+    return observe(step);
+  } else {
+    observe(step);
+    return true;
+  }
+}
+
 namespace detail {
 // MATLAB's eps(t): the spacing of doubles at |t|.
 inline double Spacing(double t) {
@@ -165,7 +178,8 @@ inline double Spacing(double t) {
 
 // Integrates y' = f(t, y) from t0 to tf > t0, in place on y. 
 //  f(double t, const Vec& y, Vec& dy) computes the right-hand side;
-//  observe(const DenseStep<N>&) is called after every accepted step (not after failures);
+//  observe(const DenseStep<N>&) is called after every accepted step (not after failures); if it returns bool,
+//    false stops the integration after that step with Status::kStopped (an objective that knows enough);
 //  events(double t, const Vec& y, double* g) fills Events::kCount values (see NoEvents).
 // On return y holds the state at Result::t. Options are validated (qtune::InvalidInput); numerical failures are
 // statuses.
@@ -315,7 +329,7 @@ Result Integrate(System&& f, double t0, double tf, Eigen::Matrix<double, N, 1>& 
       if (fired >= 0) {
         probe.Evaluate(t_end, &y_stage);
         if (t_end >= t_new) y_stage = y_new;
-        observe(DenseStep<N>(t, h, t_end, y, y_stage, k));
+        Observe(observe, DenseStep<N>(t, h, t_end, y, y_stage, k));  // the run ends here either way
         y = y_stage;
         result.status = Status::kEvent;
         result.event = fired;
@@ -325,7 +339,12 @@ Result Integrate(System&& f, double t0, double tf, Eigen::Matrix<double, N, 1>& 
       for (int i = 0; i < Events::kCount; ++i) g_old[i] = g_new[i];
     }
 
-    observe(DenseStep<N>(t, h, t_new, y, y_new, k));
+    if (!Observe(observe, DenseStep<N>(t, h, t_new, y, y_new, k))) {
+      y = y_new;
+      result.t = t_new;
+      result.status = Status::kStopped;
+      return result;
+    }
     if (done) break;
     if (no_failed) {
       const double temp = 1.25 * std::pow(err / rtol, kPow);

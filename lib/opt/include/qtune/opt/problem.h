@@ -39,6 +39,7 @@ enum class EvalStatus {
   kSynthesisFailed,   // no stabilizing Riccati solution etc.
   kInvalidPoint,      // x outside the problem's domain (e.g. a non-finite component)
   kMetricUndefined,   // a metric the objective needs does not exist for this response (it never settles, ...)
+  kPruned,            // stopped early, provably above the caller's prune_above: the cost is a lower bound > it
 };
 std::string_view EvalStatusName(EvalStatus s);
 // The inverse of EvalStatusName; throws qtune::InvalidInput for another name.
@@ -121,7 +122,12 @@ class Problem {
   Evaluation Evaluate(const Vector& x) const;
   // The same with the caller's workspace, made by this problem's MakeWorkspace (or null: as Evaluate(x)). The
   // workspace must not be in use by another thread during the call. The Evaluator keeps one per worker.
-  Evaluation Evaluate(const Vector& x, Workspace* workspace) const;
+  // prune_above: the caller only needs the cost if it is <= prune_above (PSO: the particle's best). A problem
+  // that can prove early that the cost will exceed it may stop and return kPruned with a finite cost that is a
+  // lower bound of the true one and > prune_above; any other evaluation is exact. +infinity: never prune; NaN
+  // throws qtune::InvalidInput. Only with a workspace (the Evaluator's path).
+  Evaluation Evaluate(const Vector& x, Workspace* workspace,
+                      double prune_above = std::numeric_limits<double>::infinity()) const;
   // A fresh workspace for one worker; nullptr (the default) for problems that need none. Results never depend on
   // the workspace or on what it held before: a workspace is scratch space, not state.
   virtual std::unique_ptr<Workspace> MakeWorkspace() const;
@@ -129,10 +135,11 @@ class Problem {
   virtual double FailurePenalty() const { return 1e6; }
 
  private:
-  // Evaluates a checked point (right size, finite). DoEvaluateIn gets the workspace of Evaluate(x, workspace);
-  // its default ignores it. A problem with a workspace overrides both (DoEvaluate with a temporary workspace).
+  // Evaluates a checked point (right size, finite). DoEvaluateIn gets the workspace and prune_above of
+  // Evaluate(x, workspace, prune_above); its default ignores both. A problem with a workspace overrides both
+  // (DoEvaluate with a temporary workspace).
   virtual Evaluation DoEvaluate(const Vector& x) const = 0;
-  virtual Evaluation DoEvaluateIn(const Vector& x, Workspace& workspace) const;
+  virtual Evaluation DoEvaluateIn(const Vector& x, Workspace& workspace, double prune_above) const;
 };
 
 }  // namespace qtune::opt

@@ -22,6 +22,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -86,7 +87,12 @@ class Evaluator {
   std::optional<Evaluation> Evaluate(const Vector& x);
   // Evaluates the first min(xs.size(), remaining()) points on the worker threads (dynamic scheduling: each
   // thread takes the next unevaluated index) and returns their results in index order.
-  std::vector<Evaluation> EvaluateBatch(const std::vector<Vector>& xs);
+  // prune_above (empty, or one per point): point i's cost is needed only if <= prune_above[i]
+  // (Problem::Evaluate); a pruned evaluation counts against the budget, is traced with its status, and never
+  // becomes the best.
+  std::vector<Evaluation> EvaluateBatch(const std::vector<Vector>& xs, std::span<const double> prune_above = {});
+  long pruned() const { return pruned_; }        // evaluations with status kPruned so far
+  double rhs_calls() const { return rhs_calls_; }  // sum of the evaluations' "rhs_calls" metric so far
 
   // Best evaluation so far (ties: the earliest). Empty before the first evaluation.
   bool has_best() const { return has_best_; }
@@ -112,6 +118,8 @@ class Evaluator {
   std::chrono::steady_clock::time_point start_;
   long used_ = 0;
   long stage_limit_ = std::numeric_limits<long>::max();
+  long pruned_ = 0;
+  double rhs_calls_ = 0.0;
   bool has_best_ = false;
   Vector best_x_;
   Evaluation best_;
@@ -127,6 +135,10 @@ struct SolveOptions {
   // Worker threads shared across runs (a study keeps one for all its runs); not owned, must outlive the run.
   // Null: each run starts its own `threads` - 1 threads. With a pool, its size is the thread count.
   WorkerPool* pool = nullptr;
+  // Solvers that can use an exact early stop (PSO: a candidate whose cost provably exceeds its particle's best
+  // cannot change the swarm) pass a threshold per candidate; the problem may then stop such an evaluation
+  // (status kPruned). Results are bit-identical either way; false evaluates every candidate to the end.
+  bool prune = true;
   // Throws qtune::InvalidInput naming the field ("budget: ...", "population: ..."): a library message; the CLI
   // maps the field to its option (cli/common.h ValidateSolveOptions).
   void Validate(int dimension) const;
@@ -142,6 +154,8 @@ struct SolveResult {
   Termination termination = Termination::kBudgetExhausted;
   std::string message;
   long evaluations = 0;
+  long evaluations_pruned = 0;  // of those, stopped early (status kPruned)
+  double rhs_calls = 0.0;       // right-hand-side calls over the run (the "rhs_calls" metric, where reported)
   long iterations = 0;
   double wall_time_s = 0.0;
 };

@@ -17,6 +17,9 @@ class PlantSampleObserver {
   // Trajectory recorded by Simulate holds, bit for bit: every accepted step end, and inside a step longer than the
   // sample spacing the same equally spaced interior points.
   virtual void OnSample(double t, const double* plant12) = 0;
+  // Called after the samples of each accepted step, t its end: false stops the run there (SimulationInfo's status
+  // is then ode::Status::kStopped). The default never stops.
+  virtual bool Continue(double /*t*/) { return true; }
 };
 
 // Where the 12 plant states sit in a loop's state vector: plant12[dst + i] = y[src + i], i < count; the rest 0.
@@ -58,6 +61,7 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
       }
     }
     from_state(t1, step.y_end());
+    return observer.Continue(t1);
   };
   const ode::Result r = ode::Integrate<Loop::kStates>(loop, 0.0, horizon, y, options, step_observer, events);
   return {true, r.status, r.stats, r.t};

@@ -38,11 +38,28 @@ struct StepObjectiveTerms {
   std::array<double, 4> overshoot_pct{};
   std::array<std::optional<double>, 4> settling_time;
   double omega_rms = 0.0;  // [rad/s] = StepEvaluation::omega_rms
+  bool stopped = false;    // ended early by a StepObjectiveStop: the terms are lower bounds of the full run's
 };
 
-// Simulates `values` of `controller` on the step scenario and accumulates the terms on the fly.
+// An exact early stop. After each accepted step from the step on, the run's terms so far are lower bounds of its
+// final terms: the IAE, ITAE and rate integrals only grow (each piece adds a non-negative amount, and rounding
+// is monotone), the largest overshoot only grows, and a channel's settling time is at least t - t0 while it is
+// outside its band at t (it must come back later, or never settles: 2 T_f in J), at least its last entry so far
+// otherwise. A J that is non-decreasing in every term (non-negative weights, as J of Sec. 2.5.2) of those bounds
+// is therefore a lower bound of the final J. ShouldStop sees them and may end the run.
+class StepObjectiveStop {
+ public:
+  virtual ~StepObjectiveStop() = default;
+  // `bounds`: defined, each term a lower bound of the finished run's. Called on the simulating thread.
+  virtual bool ShouldStop(const StepObjectiveTerms& bounds) const = 0;
+};
+
+// Simulates `values` of `controller` on the step scenario and accumulates the terms on the fly. With `stop`, a
+// run it ends has sim.status ode::Status::kStopped, `stopped` true and the bounds at that point as its terms.
+// (A plug-in without its own SimulateCascadeSamples replays a whole run: it is never stopped early.)
 StepObjectiveTerms EvaluateStepObjective(const model::QuadrotorParams& plant, const Controller& controller,
-                                         std::span<const double> values, const Scenario& scenario);
+                                         std::span<const double> values, const Scenario& scenario,
+                                         const StepObjectiveStop* stop = nullptr);
 // The same terms read off a full evaluation (what `evaluate` reports).
 StepObjectiveTerms StepObjectiveTermsOf(const StepEvaluation& evaluation);
 
