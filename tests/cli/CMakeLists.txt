@@ -23,3 +23,6 @@ endif()
 add_dependencies(qtune_test_study_cli qtune)
 gtest_discover_tests(qtune_test_study_cli DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "QTUNE_DATA_DIR=${PROJECT_SOURCE_DIR}/data" TIMEOUT 300)
+
+# Properties of single discovered tests (labels, environment): read after the tests of every directory, these last.
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${PROJECT_SOURCE_DIR}/tests/ctest_properties.cmake)

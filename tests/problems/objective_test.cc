@@ -170,6 +170,21 @@ TEST(Objective, FilesAreStrict) {
   }
 }
 
+// The fuzzer's finding in the objective reader (docs/fuzzing.md): a key with a newline and a long scenario name
+// were echoed raw, so the one-line message became several lines or megabytes long.
+TEST(Objective, EchoesOfTheInputAreOneLineAndCut) {
+  const std::string key_with_newline = R"({"kind": "j", "scenario": "s1-tuning", "settli\nng": 1})";
+  std::string m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_echo.json", key_with_newline)); });
+  EXPECT_NE(m.find("unknown key"), std::string::npos) << m;
+  EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+  const std::string long_name = R"({"kind": "weighted_sum", "terms": [{"metric": "rmse", "weight": 1}],)"
+                                 R"( "failure_penalty": 1, "scenario": ")" + std::string(100000, 'x') + R"("})";
+  m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_echo.json", long_name)); });
+  EXPECT_NE(m.find("names no shipped scenario"), std::string::npos) << m.substr(0, 300);
+  EXPECT_LT(m.size(), 1000u);
+  EXPECT_EQ(m.find('\n'), std::string::npos);
+}
+
 TEST(Objective, TheFlipMarginPenaltyIsTheCoarseEnvelopesShortfall) {
   const auto plant = io::DefaultPlantParams();
   const ObjectiveSpec robust = ResolveObjective("j-robust");
