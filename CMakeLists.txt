@@ -58,6 +58,13 @@ if(QTUNE_SANITIZE)
   if("undefined" IN_LIST _sanitizers)
     list(APPEND QTUNE_SANITIZE_FLAGS -fno-sanitize-recover=undefined)
   endif()
+  if("address" IN_LIST _sanitizers)
+    # Eigen assumes glibc's malloc is 16-byte aligned only without __SANITIZE_ADDRESS__; our instrumented code
+    # would then free Eigen blocks with its "handmade" aligned free while Debian's uninstrumented Ceres and Ipopt,
+    # which export their own instances of Eigen's templates, use plain malloc/free: a block crossing between them
+    # is freed the wrong way (docs/fuzzing.md). ASan's malloc is 16-byte aligned on x86-64, so the assumption holds.
+    list(APPEND QTUNE_SANITIZE_FLAGS -DEIGEN_MALLOC_ALREADY_ALIGNED=1)
+  endif()
   add_compile_options(${QTUNE_SANITIZE_FLAGS})
   add_link_options(${QTUNE_SANITIZE_FLAGS})
   message(STATUS "qtune: sanitizers ${_sanitize_flag}")
