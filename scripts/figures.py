@@ -255,20 +255,25 @@ class Data:
         return self.cached(("envelope", set_name), lambda: self._envelope(set_name))
 
     def _response(self, scenario, set_name, inputs):
-        doc = read_json(self.path("responses", f"{scenario}-{set_name}.json"))
         where = self.path("responses", f"{scenario}-{set_name}.json")
+        doc = read_json(where)
         if field(doc, "scenario", where) != scenario:
             raise FigureError(f"{where}: scenario is {doc['scenario']!r}, expected {scenario!r}")
         columns = TRAJECTORY_COLUMNS + (INPUT_COLUMNS if inputs else [])
         tr = read_csv(self.path("responses", f"{scenario}-{set_name}.csv"), columns)
         return doc, tr
 
-    def _sweep(self, set_name):
-        where = self.path("sweep", f"d3-{set_name}.json")
+    def _azimuth_rows(self, kind, file_name):
+        """The document of a sweep or envelope run, its path and its non-empty list of azimuth rows."""
+        where = self.path(kind, file_name)
         doc = read_json(where)
         rows = field(doc, "azimuths", where)
         if not isinstance(rows, list) or not rows:
             raise FigureError(f"{where}: 'azimuths' is not a non-empty list")
+        return where, doc, rows
+
+    def _sweep(self, set_name):
+        where, doc, rows = self._azimuth_rows("sweep", f"d3-{set_name}.json")
         keys = ["azimuth_deg", "tilt_max_deg", "excursion_max_deg", "effort_diff", "saturation_pct",
                 "recovery_time"]
         out = {k: np.array([number(field(r, k, where), f"{where}: {k}") for r in rows]) for k in keys}
@@ -278,11 +283,7 @@ class Data:
         return out
 
     def _envelope(self, set_name):
-        where = self.path("envelope", f"envelope-{set_name}.json")
-        doc = read_json(where)
-        rows = field(doc, "azimuths", where)
-        if not isinstance(rows, list) or not rows:
-            raise FigureError(f"{where}: 'azimuths' is not a non-empty list")
+        where, doc, rows = self._azimuth_rows("envelope", f"envelope-{set_name}.json")
         out = {
             "azimuth_deg": np.array([number(field(r, "azimuth_deg", where), where) for r in rows]),
             "critical_scale": np.array([number(field(r, "critical_scale", where), where) for r in rows]),
