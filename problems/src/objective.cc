@@ -173,6 +173,16 @@ std::vector<std::string> MetricNames(sim::MetricsKind kind) {
   return names;
 }
 
+namespace {
+sim::CappedMarginOptions MarginOptions(const FlipMarginPenalty& f) {
+  sim::CappedMarginOptions o;
+  o.azimuth_step_deg = f.azimuth_step_deg;
+  o.cap = f.s_target;
+  o.rel_tol = f.rel_tol;
+  return o;
+}
+}  // namespace
+
 void ObjectiveSpec::Validate() const {
   Require(!name.empty(), "objective", "needs a name");
   RequirePositive(failure_penalty, fmt::format("objective {}: failure_penalty", name));
@@ -181,16 +191,8 @@ void ObjectiveSpec::Validate() const {
     const std::string what = fmt::format("objective {}: flip_margin", name);
     RequirePositive(f.s_target, what + ".s_target");
     RequireNonNegative(f.lambda, what + ".lambda_margin");
-    RequireFormat(std::isfinite(f.scale_max) && f.scale_max >= f.s_target && f.scale_max <= 1e6, what + ".scale_max",
-                  "must be in [s_target, 1e6], got {}", f.scale_max);
-    sim::EnvelopeOptions o;
-    o.azimuth_step_deg = f.azimuth_step_deg;
-    o.rel_tol = f.rel_tol;
-    o.scale_max = f.scale_max;
-    o.check_points = 0;
-    o.edge_tol_deg = std::min(o.edge_tol_deg, f.azimuth_step_deg);
     try {
-      o.Validate();
+      MarginOptions(f).Validate();
     } catch (const InvalidInput& e) {
       throw InvalidInput(fmt::format("{}: {}", what, e.what()));
     }
@@ -321,14 +323,13 @@ ObjectiveSpec LoadObjective(const std::string& file) {
     const json& f = j["flip_margin"];
     const std::string where = file + ": flip_margin";
     if (!f.is_object()) throw InvalidInput(fmt::format("{}: must be an object", where));
-    OnlyKeys(f, {"s_target", "lambda_margin", "scenario", "azimuth_step_deg", "rel_tol", "scale_max"}, where);
+    OnlyKeys(f, {"s_target", "lambda_margin", "scenario", "azimuth_step_deg", "rel_tol"}, where);
     FlipMarginPenalty p;
     p.s_target = Number(f, "s_target", where);
     p.lambda = Number(f, "lambda_margin", where);
     p.scenario = String(f, "scenario", where);
     p.azimuth_step_deg = Number(f, "azimuth_step_deg", where);
     p.rel_tol = Number(f, "rel_tol", where);
-    p.scale_max = Number(f, "scale_max", where);
     s.flip_margin = p;
   }
   s.name = j.contains("name") ? String(j, "name", file) : std::filesystem::path(file).stem().string();
@@ -414,26 +415,28 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
   // A pruned J is below J + the margin penalty too (the penalty is >= 0): the envelope is skipped with it.
   opt::Evaluation out = EvaluateBase(plant, set, scratch, prune_above);
   if (!spec_.flip_margin || out.status != opt::EvalStatus::kOk) return out;
-  // The coarse envelope, on this thread (the Evaluator parallelizes over candidates).
+  // The margin capped at s_target, on this thread (the Evaluator parallelizes over candidates): the penalty
+  // depends on nothing else, and the capped search simulates once per azimuth that cannot lower it.
   const FlipMarginPenalty& f = *spec_.flip_margin;
-  sim::EnvelopeOptions o;
-  o.azimuth_step_deg = f.azimuth_step_deg;
-  o.rel_tol = f.rel_tol;
-  o.scale_max = f.scale_max;
-  o.check_points = 0;
-  o.threads = 1;
-  o.edge_tol_deg = std::min(o.edge_tol_deg, f.azimuth_step_deg);
-  const sim::EnvelopeResult envelope = sim::EvaluateEnvelope(plant, set, *margin_scenario_, o);
-  if (envelope.synthesis.performed && !envelope.synthesis.ok) {
+  const sim::AzimuthSimulator simulator(plant, set, *margin_scenario_);
+  if (!simulator.ok()) {  // cannot happen after J's own synthesis succeeded; a status all the same
     out.status = opt::EvalStatus::kSynthesisFailed;
     out.cost = spec_.failure_penalty;
     return out;
   }
-  const double margin = envelope.margin.value_or(f.scale_max);
-  const double penalty = f.lambda * std::max(0.0, f.s_target - margin);
-  out.cost += penalty;
-  out.metrics.Set("flip_margin", margin);
-  out.metrics.Set("margin_penalty", penalty);
+  const double j = out.cost;
+  auto penalty_at = [&](double margin) { return f.lambda * std::max(0.0, f.s_target - margin); };
+  auto cost_with = [&](double margin) { return j + penalty_at(margin); };
+  sim::Trajectory own;  // only without the caller's scratch (J itself records nothing into it)
+  // Exact pruning: the margin found so far is an upper bound of the final one, so cost_with(it) is a lower bound
+  // of the final cost; no failure can follow (the synthesis succeeded, a failed D3 run is a class, not a failure).
+  const sim::CappedMargin margin = sim::CappedFlipMargin(
+      simulator, MarginOptions(f), scratch ? scratch : &own, [&](double m) { return cost_with(m) > prune_above; });
+  out.cost = cost_with(margin.margin);
+  out.metrics.Set("flip_margin", margin.margin);
+  out.metrics.Set("margin_penalty", penalty_at(margin.margin));
+  out.metrics.Set("margin_simulations", double(margin.simulations));
+  if (margin.stopped) out.status = opt::EvalStatus::kPruned;
   return out;
 }
 

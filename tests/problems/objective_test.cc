@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "qtune/core/error.h"
@@ -185,41 +186,65 @@ TEST(Objective, EchoesOfTheInputAreOneLineAndCut) {
   EXPECT_EQ(m.find('\n'), std::string::npos);
 }
 
-TEST(Objective, TheFlipMarginPenaltyIsTheCoarseEnvelopesShortfall) {
+TEST(Objective, TheFlipMarginPenaltyIsTheEnvelopesShortfall) {
   const auto plant = io::DefaultPlantParams();
-  const ObjectiveSpec robust = ResolveObjective("j-robust");
+  ObjectiveSpec robust = ResolveObjective("j-robust");
   ASSERT_TRUE(robust.flip_margin.has_value());
+  EXPECT_EQ(robust.flip_margin->azimuth_step_deg, 15.0);  // the envelope's grid (docs/objectives.md)
+  robust.flip_margin->azimuth_step_deg = 45.0;            // 8 azimuths keep the test short
   const BoundObjective objective(robust, io::ShippedScenario("s1-tuning"));
   const auto set = io::ResolveParameterSet("pid-pso");
   const opt::Evaluation e = objective.Evaluate(plant, set);
   ASSERT_EQ(e.status, opt::EvalStatus::kOk);
-  // The same envelope computed independently through the envelope API, and J through the J-only objective.
+  // The same margin computed independently through the envelope API, and J through the J-only objective.
   sim::EnvelopeOptions o;
   o.azimuth_step_deg = 45.0;
   o.rel_tol = 1e-2;
-  o.scale_max = 50.0;
   o.check_points = 0;
   const sim::EnvelopeResult envelope = sim::EvaluateEnvelope(plant, set, io::ShippedScenario("d3"), o);
   ASSERT_TRUE(envelope.margin.has_value());
-  const double j = EvaluateObjective(plant, set, io::ShippedScenario("s1-tuning")).cost;
-  EXPECT_EQ(e.metrics.At("flip_margin"), *envelope.margin);
-  EXPECT_EQ(e.cost, j + 2.0 * std::max(0.0, 5.0 - *envelope.margin));
   ASSERT_LT(*envelope.margin, 5.0);  // PID-PSO's margin is about 3.2-3.5: the penalty is active
-  // A target below the margin costs nothing extra.
+  const double j = EvaluateObjective(plant, set, io::ShippedScenario("s1-tuning")).cost;
+  const double margin = e.metrics.At("flip_margin");
+  EXPECT_NEAR(margin, *envelope.margin, 2e-2 * *envelope.margin);
+  EXPECT_EQ(e.metrics.At("margin_penalty"), 2.0 * (5.0 - margin));
+  EXPECT_EQ(e.cost, j + 2.0 * (5.0 - margin));
+  EXPECT_GE(e.metrics.At("margin_simulations"), 8.0);
+  // Pruning: a threshold between J and the cost stops the search with a lower bound above it; one above the cost
+  // changes nothing.
+  const double threshold = j + 0.5 * (e.cost - j);
+  const opt::Evaluation pruned = objective.Evaluate(plant, set, nullptr, threshold);
+  EXPECT_EQ(pruned.status, opt::EvalStatus::kPruned);
+  EXPECT_GT(pruned.cost, threshold);
+  EXPECT_LE(pruned.cost, e.cost);
+  const opt::Evaluation kept = objective.Evaluate(plant, set, nullptr, e.cost + 1e-9);
+  EXPECT_EQ(kept.status, opt::EvalStatus::kOk);
+  EXPECT_EQ(kept.cost, e.cost);
+  // A target below the margin costs nothing extra and one simulation per azimuth; the margin reads as the cap.
   ObjectiveSpec lenient = robust;
   lenient.flip_margin->s_target = 1.0;
-  EXPECT_EQ(BoundObjective(lenient, io::ShippedScenario("s1-tuning")).Evaluate(plant, set).cost, j);
-  // Misuse: a step scenario for the envelope, a scale_max below the target, a bad azimuth step.
+  const opt::Evaluation l = BoundObjective(lenient, io::ShippedScenario("s1-tuning")).Evaluate(plant, set);
+  EXPECT_EQ(l.cost, j);
+  EXPECT_EQ(l.metrics.At("flip_margin"), 1.0);
+  EXPECT_EQ(l.metrics.At("margin_simulations"), 8.0);
+  // Misuse: a step scenario for the envelope, a bad target, a bad azimuth step, the retired scale_max key.
   ObjectiveSpec bad = robust;
   bad.flip_margin->scenario = "s1";
   EXPECT_NE(MessageOf([&] { BoundObjective(bad, io::ShippedScenario("s1-tuning")); }).find("must be a sweep scenario"),
             std::string::npos);
   bad = robust;
-  bad.flip_margin->scale_max = 2.0;
+  bad.flip_margin->s_target = 0.0;
   EXPECT_THROW(bad.Validate(), InvalidInput);
   bad = robust;
   bad.flip_margin->azimuth_step_deg = 7.0;
-  EXPECT_THROW(bad.Validate(), InvalidInput);
+  EXPECT_NE(MessageOf([&] { bad.Validate(); }).find("flip_margin: azimuth step"), std::string::npos);
+  std::ifstream shipped(io::DataDir() / "objective" / "j-robust.json");
+  std::string with_scale_max((std::istreambuf_iterator<char>(shipped)), std::istreambuf_iterator<char>());
+  const auto at = with_scale_max.find("\"rel_tol\"");
+  ASSERT_NE(at, std::string::npos);
+  with_scale_max.insert(at, "\"scale_max\": 50.0, ");
+  const std::string m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_scale_max.json", with_scale_max)); });
+  EXPECT_NE(m.find("scale_max"), std::string::npos) << m;
 }
 
 TEST(TuningProblemOnAnyScenario, NamesAndCostsFollowTheObjective) {

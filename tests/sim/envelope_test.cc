@@ -88,6 +88,60 @@ TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
   EXPECT_NEAR(covered, 360.0, 1e-9);
 }
 
+// The capped margin against the envelope computed independently (its own bracketing from s = 1): the same
+// minimum within the two bisections' tolerances when it is below the cap, the cap otherwise; one simulation per
+// azimuth that cannot lower the minimum; a stop abandons the search with an upper bound.
+TEST(Envelope, TheCappedMarginIsTheEnvelopesMarginCappedAndCheaper) {
+  const Fixture f;
+  const AzimuthSimulator sim(f.plant, f.set, f.scenario);
+  ASSERT_TRUE(sim.ok());
+  EnvelopeOptions e;
+  e.azimuth_step_deg = 30.0;
+  e.rel_tol = 1e-2;
+  e.check_points = 0;
+  const EnvelopeResult envelope = EvaluateEnvelope(f.plant, f.set, f.scenario, e);
+  ASSERT_TRUE(envelope.margin.has_value());
+  int envelope_simulations = 0;
+  for (const auto& a : envelope.azimuths) envelope_simulations += a.simulations;
+  Trajectory ws;
+  CappedMarginOptions o;
+  o.azimuth_step_deg = 30.0;
+  o.rel_tol = 1e-2;
+  o.cap = 5.0;
+  ASSERT_LT(*envelope.margin, o.cap);  // PID-PSO: about 3.2-3.5
+  const CappedMargin capped = CappedFlipMargin(sim, o, &ws);
+  EXPECT_FALSE(capped.stopped);
+  EXPECT_NEAR(capped.margin, *envelope.margin, 2.0 * o.rel_tol * *envelope.margin);
+  ASSERT_TRUE(capped.azimuth_deg.has_value());
+  EXPECT_EQ(*capped.azimuth_deg, *envelope.margin_azimuth_deg);
+  EXPECT_NE(sim.Run(*capped.azimuth_deg, capped.margin, &ws).cls, D3Class::kStable);
+  EXPECT_LT(capped.simulations, envelope_simulations);
+  // A cap below the margin: one simulation per azimuth, the cap as the margin, no azimuth.
+  o.cap = 1.5;
+  const CappedMargin below = CappedFlipMargin(sim, o, &ws);
+  EXPECT_EQ(below.margin, 1.5);
+  EXPECT_FALSE(below.azimuth_deg.has_value());
+  EXPECT_EQ(below.simulations, 12);
+  // A stop at the first decrease: an upper bound of the complete result, reported stopped.
+  o.cap = 5.0;
+  std::vector<double> seen;
+  const CappedMargin stopped = CappedFlipMargin(sim, o, &ws, [&](double m) {
+    seen.push_back(m);
+    return true;
+  });
+  EXPECT_TRUE(stopped.stopped);
+  ASSERT_EQ(seen.size(), 1u);
+  EXPECT_EQ(stopped.margin, seen[0]);
+  EXPECT_GE(stopped.margin, capped.margin);
+  EXPECT_LE(stopped.simulations, capped.simulations);
+  // Bad options name the field.
+  o.cap = 0.0;
+  EXPECT_THROW(CappedFlipMargin(sim, o, &ws), InvalidInput);
+  o.cap = 5.0;
+  o.azimuth_step_deg = 7.0;
+  EXPECT_THROW(CappedFlipMargin(sim, o, &ws), InvalidInput);
+}
+
 TEST(Envelope, BadOptionsNameTheField) {
   const Fixture f;
   auto bad = [&](auto change, const char* field) {

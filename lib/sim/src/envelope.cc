@@ -140,6 +140,53 @@ AzimuthEnvelope CriticalScale(const AzimuthSimulator& simulator, double azimuth_
   return e;
 }
 
+void CappedMarginOptions::Validate() const {
+  EnvelopeOptions o;  // the same ranges as the envelope's
+  o.azimuth_step_deg = azimuth_step_deg;
+  o.rel_tol = rel_tol;
+  o.edge_tol_deg = std::min(o.edge_tol_deg, azimuth_step_deg);
+  o.Validate();
+  RequireFormat(std::isfinite(cap) && cap > 0.0 && cap <= 1e6, "margin cap", "must be a number in (0, 1e6], got {}",
+                cap);
+}
+
+CappedMargin CappedFlipMargin(const AzimuthSimulator& simulator, const CappedMarginOptions& o, Trajectory* workspace,
+                              const std::function<bool(double)>& stop) {
+  o.Validate();
+  CappedMargin out;
+  out.margin = o.cap;
+  const int n = static_cast<int>(std::lround(360.0 / o.azimuth_step_deg));
+  for (int k = 0; k < n; ++k) {
+    const double azimuth = o.azimuth_step_deg * k;
+    auto stable_at = [&](double scale) {
+      ++out.simulations;
+      return simulator.Run(azimuth, scale, workspace).cls == D3Class::kStable;
+    };
+    if (stable_at(out.margin)) continue;  // s*(azimuth) > m: the minimum stays
+    double hi = out.margin;               // not stable
+    double lo = std::min(1.0, 0.5 * hi);
+    while (!stable_at(lo)) {
+      hi = lo;
+      lo *= 0.5;
+      if (lo < kMinScale) break;  // not stable at any scale tried: hi is the smallest seen
+    }
+    if (lo >= kMinScale) {
+      while (hi - lo > o.rel_tol * hi) {
+        const double mid = 0.5 * (lo + hi);
+        (stable_at(mid) ? lo : hi) = mid;
+      }
+    }
+    if (out.azimuth_deg && hi >= out.margin) continue;  // a tie: the first azimuth keeps the margin
+    out.margin = hi;
+    out.azimuth_deg = azimuth;
+    if (stop && stop(out.margin)) {
+      out.stopped = true;
+      return out;
+    }
+  }
+  return out;
+}
+
 EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const sim::ParameterSet& params,
                                 const Scenario& scenario, const EnvelopeOptions& options) {
   options.Validate();

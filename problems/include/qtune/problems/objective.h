@@ -78,16 +78,18 @@ struct MetricPenalty {
 
 // A penalty on a too small flip margin (docs/objectives.md "Robust objectives"), added to either kind:
 //   lambda * max(0, s_target - s_min),
-// s_min the margin of a coarse flip-robustness envelope (qtune/sim/envelope.h) of the candidate on `scenario` (a
-// sweep scenario, whose disturbance is the unit of scale): azimuths every azimuth_step_deg, bisection to rel_tol,
-// no monotonicity check; a candidate stable up to scale_max in every direction has s_min = scale_max.
+// s_min the margin of a flip-robustness envelope (qtune/sim/envelope.h) of the candidate on `scenario` (a sweep
+// scenario, whose disturbance is the unit of scale): azimuths every azimuth_step_deg, bisection to rel_tol, no
+// monotonicity check. Only min(s_min, s_target) matters, so it is computed capped (sim::CappedFlipMargin) and
+// reported so: a candidate with at least the target margin reports flip_margin = s_target.
+// The grid is the one the margin is judged on: an optimizer raises the margin at the sampled azimuths and not
+// between them (docs/objectives.md), hence the default of 15 degrees, the envelope's.
 struct FlipMarginPenalty {
   double s_target = 4.0;          // > 0, the margin wanted
   double lambda = 1.0;            // >= 0, cost per unit of margin missing
   std::string scenario = "d3";    // a shipped sweep scenario
-  double azimuth_step_deg = 45.0;
-  double rel_tol = 1e-2;
-  double scale_max = 50.0;        // >= s_target
+  double azimuth_step_deg = 15.0; // divides 360
+  double rel_tol = 1e-2;          // in (0, 0.5)
 };
 
 struct ObjectiveSpec {
@@ -125,11 +127,13 @@ class BoundObjective {
   BoundObjective(ObjectiveSpec spec, sim::Scenario scenario);
   // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status and
   // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls"; with a flip
-  // margin penalty also "flip_margin" and "margin_penalty").
+  // margin penalty also "flip_margin" (capped at s_target), "margin_penalty" and "margin_simulations").
   // `scratch` (optional): a trajectory the evaluation may record into, reused by the caller so that repeated
   // evaluations stop allocating (J records none; without one, weighted sums use a per-thread trajectory).
   // prune_above: see opt::Problem::Evaluate. Objectives of kind j (with or without a flip-margin penalty) stop a
-  // run once a lower bound of J exceeds it (status kPruned, the bound as cost); weighted sums ignore it.
+  // run once a lower bound of J exceeds it (status kPruned, the bound as cost); weighted sums ignore it. A flip
+  // margin penalty, of either kind, stops its search once J (or the sum) plus the penalty of the margin found so
+  // far (an upper bound of the final margin) exceeds it: kPruned with that lower bound of the cost.
   opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
                            sim::Trajectory* scratch = nullptr,
                            double prune_above = std::numeric_limits<double>::infinity()) const;

@@ -77,4 +77,33 @@ EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const sim::
 AzimuthEnvelope CriticalScale(const AzimuthSimulator& simulator, double azimuth_deg, const EnvelopeOptions& options,
                               Trajectory* workspace);
 
+// The flip margin capped at `cap`: min(cap, s_min), s_min the margin of the envelope above (same azimuth grid,
+// same bisection tolerance, no monotonicity check), for an objective whose penalty depends only on the shortfall
+// max(0, cap - s_min) (the robust objective, qtune/problems/objective.h). Cheaper than the envelope: it keeps an
+// upper bound m of the result (m = cap at first) and, azimuth by azimuth in order, simulates at m; a stable
+// response cannot lower the minimum (under the monotonicity assumption) and costs that one simulation; an unstable
+// one is bracketed from below (s = min(1, m/2), halving while not stable) and bisected on [s_lo, m] until
+// m - s_lo <= rel_tol m, and m becomes the smallest scale seen not stable. So the result is within rel_tol of the
+// envelope's margin when that is below the cap (both bisect to the same tolerance, from different brackets).
+// `stop` (optional) is called with m after each decrease; returning true abandons the search, which is then
+// reported `stopped` with m (an upper bound of the complete search's result) as the margin. A failed synthesis:
+// simulator.ok() is false and this must not be called. Thread safety: as AzimuthSimulator::Run (one workspace
+// per thread).
+struct CappedMarginOptions {
+  double azimuth_step_deg = 15.0;  // must divide 360
+  double cap = 5.0;                // > 0
+  double rel_tol = 1e-2;           // in (0, 0.5)
+  void Validate() const;           // throws qtune::InvalidInput naming the field
+};
+
+struct CappedMargin {
+  double margin = 0.0;                 // min(cap, s_min); with `stopped`, an upper bound of it
+  std::optional<double> azimuth_deg;   // the first azimuth of the margin when it is below the cap
+  int simulations = 0;
+  bool stopped = false;
+};
+
+CappedMargin CappedFlipMargin(const AzimuthSimulator& simulator, const CappedMarginOptions& options,
+                              Trajectory* workspace, const std::function<bool(double margin_above)>& stop = {});
+
 }  // namespace qtune::sim
