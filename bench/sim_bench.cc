@@ -2,8 +2,10 @@
 // simulation per controller (rtol 1e-8, the objective's setting), and one D3 sweep.
 #include <benchmark/benchmark.h>
 
-#include "qtune/sim/shipped_controllers.h"
+#include "qtune/control/attitude_synthesis.h"
+#include "qtune/control/geometric_law.h"
 #include "qtune/io/data.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/ode/dormand_prince.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
@@ -26,6 +28,9 @@ struct Fixture {
   model::QuadrotorParams plant = io::DefaultPlantParams();
   sim::PidPidConfig pid = sim::ToPidPid(io::ResolveParameterSet("pid-pso"));
   sim::PidSmcConfig smc = sim::ToPidSmc(io::ResolveParameterSet("smc-pso"));
+  sim::PidLqrConfig lqr = sim::ToPidLqr(io::ResolveParameterSet("lqr-pso"));
+  sim::PidSo3Config so3 = sim::ToPidSo3(io::ResolveParameterSet("so3-baseline"));
+  Eigen::Matrix<double, 3, 6> lqr_gain = control::SynthesizeLqrGain(plant, lqr.q, lqr.r).K;
   control::OuterLoopLimits limits;
   Fixture() { limits.thrust_max = plant.u1_max; }
 
@@ -36,6 +41,24 @@ struct Fixture {
   sim::CascadeLoop<control::SmcAttitudeLaw> SmcLoop(const model::WindWindow& wind = {}) const {
     return {plant, control::OuterLoop(smc.outer, limits, plant.mass, plant.gravity),
             control::SmcAttitudeLaw(smc.smc, plant), StepReference(), wind};
+  }
+  // LQR and H-infinity share the state-feedback law (only K differs): one benchmark covers both.
+  sim::CascadeLoop<control::StateFeedbackAttitudeLaw> StateFeedbackLoop() const {
+    return {plant, control::OuterLoop(lqr.outer, limits, plant.mass, plant.gravity),
+            control::StateFeedbackAttitudeLaw(lqr_gain), StepReference(), {}};
+  }
+  sim::CascadeLoop<control::GeometricAttitudeLaw> So3Loop() const {
+    return {plant, control::OuterLoop(so3.outer, limits, plant.mass, plant.gravity),
+            control::GeometricAttitudeLaw(so3.inner, plant), StepReference(), {}};
+  }
+  // D1's gust (force, r_cp, tau_g), its window moved to [0.5, 3.5] s so that TypicalState's t = 1 lies in it.
+  static model::WindWindow Gust() {
+    model::WindWindow w;
+    w.force_B = Eigen::Vector3d(1.5, -1.0, 0.6);
+    w.t_on = 0.5;
+    w.t_off = 3.5;
+    w.tau_g = 0.25;
+    return w;
   }
 };
 
@@ -65,26 +88,43 @@ void RunRightHandSide(benchmark::State& state, const Loop& loop) {
 }
 void BM_RightHandSide_PidCascade(benchmark::State& state) { RunRightHandSide(state, F().PidLoop()); }
 void BM_RightHandSide_SmcCascade(benchmark::State& state) { RunRightHandSide(state, F().SmcLoop()); }
+void BM_RightHandSide_StateFeedbackCascade(benchmark::State& state) {
+  RunRightHandSide(state, F().StateFeedbackLoop());
+}
+void BM_RightHandSide_So3Cascade(benchmark::State& state) { RunRightHandSide(state, F().So3Loop()); }
+void BM_RightHandSide_PidCascadeGust(benchmark::State& state) { RunRightHandSide(state, F().PidLoop(Fixture::Gust())); }
 BENCHMARK(BM_RightHandSide_PidCascade);
 BENCHMARK(BM_RightHandSide_SmcCascade);
+BENCHMARK(BM_RightHandSide_StateFeedbackCascade);
+BENCHMARK(BM_RightHandSide_So3Cascade);
+BENCHMARK(BM_RightHandSide_PidCascadeGust);
 
-// One accepted Dormand-Prince step of the PID cascade (plus the initial right-hand side: 7 calls in all).
-void BM_IntegratorStep_PidCascade(benchmark::State& state) {
-  const auto loop = F().PidLoop();
+// One accepted Dormand-Prince step (plus the initial right-hand side: 7 calls in all).
+template <class Loop>
+void RunIntegratorStep(benchmark::State& state, const Loop& loop) {
   ode::Options o;
   o.rtol = 0.5;
   o.atol = 1e3;
   o.initial_step = 1e-3;
   o.max_step = 1e-3;
-  const auto y0 = TypicalState<decltype(loop)>();
+  const auto y0 = TypicalState<Loop>();
   for (auto _ : state) {
     auto y = y0;
-    const auto r = ode::Integrate<decltype(loop)::kStates>(loop, 1.0, 1.001, y, o);
+    const auto r = ode::Integrate<Loop::kStates>(loop, 1.0, 1.001, y, o);
     benchmark::DoNotOptimize(y);
     benchmark::DoNotOptimize(r);
   }
 }
+void BM_IntegratorStep_PidCascade(benchmark::State& state) { RunIntegratorStep(state, F().PidLoop()); }
+void BM_IntegratorStep_SmcCascade(benchmark::State& state) { RunIntegratorStep(state, F().SmcLoop()); }
+void BM_IntegratorStep_StateFeedbackCascade(benchmark::State& state) {
+  RunIntegratorStep(state, F().StateFeedbackLoop());
+}
+void BM_IntegratorStep_So3Cascade(benchmark::State& state) { RunIntegratorStep(state, F().So3Loop()); }
 BENCHMARK(BM_IntegratorStep_PidCascade);
+BENCHMARK(BM_IntegratorStep_SmcCascade);
+BENCHMARK(BM_IntegratorStep_StateFeedbackCascade);
+BENCHMARK(BM_IntegratorStep_So3Cascade);
 
 template <class Loop>
 void RunS1(benchmark::State& state, const Loop& loop, bool sampled) {

@@ -2,7 +2,10 @@
 // section 2; docs/controllers.md).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -145,6 +148,37 @@ TEST(GeometricLaw, SmallAnglesAreAJScaledPdWithGyroscopicCompensation) {
   EXPECT_NEAR(u2[1], tau[1] / p.arm_length, 1e-14);
   EXPECT_NEAR(u2[2], tau[2], 1e-14);
   EXPECT_THROW((GeometricGains{0.0, 1.0, 1.0, 1.0}.Validate()), qtune::InvalidInput);
+}
+
+// The loops hand a law the trigonometry they have computed (inner_laws.h, LoopTrig); the result must be the plain
+// form's to the bit, on random attitudes, references and rates, for the law that takes it and for one that does
+// not (ControlWith falls back to the plain form); the outer loop's two forms likewise.
+TEST(LoopTrig, TheLoopsFormsEqualThePlainFormsToTheBit) {
+  const model::QuadrotorParams p;
+  const GeometricAttitudeLaw so3(GeometricGains{400.0, 32.0, 64.0, 16.0}, p);
+  const PidAttitudeLaw pid(PidGains{3.0, 0.5, 0.2, 100.0});
+  const OuterLoop outer({1.2, 0.3, 0.8, 50.0}, OuterLoopLimits{}, 0.6, 9.81);
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> angle(-3.0, 3.0), small(-0.5, 0.5);
+  for (int k = 0; k < 200; ++k) {
+    const Vector3d eta(small(rng), small(rng), angle(rng)), eta_ref(small(rng), small(rng), angle(rng));
+    const Vector3d w(angle(rng), angle(rng), angle(rng)), eta_dot(angle(rng), angle(rng), angle(rng));
+    const model::EulerTrig trig(eta[0], eta[1], eta[2]);
+    const LoopTrig loop{trig, std::cos(eta_ref[2]), std::sin(eta_ref[2])};
+    const Vector3d a = so3.Control(eta_ref, eta, w, eta_dot, nullptr, nullptr);
+    const Vector3d b = ControlWith(so3, loop, eta_ref, eta, w, eta_dot, nullptr, nullptr);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(a[i]), std::bit_cast<std::uint64_t>(b[i]));
+    double xc[6] = {0.1, -0.2, 0.3, small(rng), small(rng), small(rng)}, d1[6], d2[6];
+    const Vector3d c = pid.Control(eta_ref, eta, w, eta_dot, xc, d1);
+    const Vector3d d = ControlWith(pid, loop, eta_ref, eta, w, eta_dot, xc, d2);
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(std::bit_cast<std::uint64_t>(c[i]), std::bit_cast<std::uint64_t>(d[i]));
+    const model::ReferenceSample ref{Vector3d(angle(rng), angle(rng), angle(rng)), eta_ref[2]};
+    const auto e = outer.Evaluate(ref, eta, w, xc, d1);
+    const auto f = outer.Evaluate(ref, loop.cos_yaw_ref, loop.sin_yaw_ref, eta, w, xc, d2);
+    for (int i = 0; i < 3; ++i)
+      EXPECT_EQ(std::bit_cast<std::uint64_t>(e.eta_ref[i]), std::bit_cast<std::uint64_t>(f.eta_ref[i]));
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(e.thrust), std::bit_cast<std::uint64_t>(f.thrust));
+  }
 }
 
 }  // namespace

@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "qtune/control/inner_laws.h"
 #include "qtune/model/params.h"
 #include "qtune/model/quadrotor.h"
 
@@ -30,12 +31,16 @@ struct GeometricGains {
   void Validate() const;  // all four positive and finite; throws qtune::InvalidInput
 };
 
-// e_R = 1/2 vee(R_d^T R - R^T R_d) of two ZYX attitudes [rad].
-inline Eigen::Vector3d So3AttitudeError(const Eigen::Vector3d& eta, const Eigen::Vector3d& eta_ref) {
-  const model::Matrix3 R = model::RotationBodyToInertial(model::EulerTrig(eta[0], eta[1], eta[2]));
-  const model::Matrix3 Rd = model::RotationBodyToInertial(model::EulerTrig(eta_ref[0], eta_ref[1], eta_ref[2]));
+// e_R = 1/2 vee(R_d^T R - R^T R_d) of two ZYX attitudes [rad], from their trigonometry.
+inline Eigen::Vector3d So3AttitudeError(const model::EulerTrig& eta, const model::EulerTrig& eta_ref) {
+  const model::Matrix3 R = model::RotationBodyToInertial(eta);
+  const model::Matrix3 Rd = model::RotationBodyToInertial(eta_ref);
   const model::Matrix3 E = Rd.transpose() * R - R.transpose() * Rd;
   return 0.5 * Eigen::Vector3d(E(2, 1), E(0, 2), E(1, 0));
+}
+inline Eigen::Vector3d So3AttitudeError(const Eigen::Vector3d& eta, const Eigen::Vector3d& eta_ref) {
+  return So3AttitudeError(model::EulerTrig(eta[0], eta[1], eta[2]),
+                          model::EulerTrig(eta_ref[0], eta_ref[1], eta_ref[2]));
 }
 
 class GeometricAttitudeLaw {
@@ -47,13 +52,23 @@ class GeometricAttitudeLaw {
 
   Eigen::Vector3d Control(const Eigen::Vector3d& eta_ref, const Eigen::Vector3d& eta, const Eigen::Vector3d& w_B,
                           const Eigen::Vector3d&, const double*, double*) const {
-    const Eigen::Vector3d e_r = So3AttitudeError(eta, eta_ref);
+    return Torque(So3AttitudeError(eta, eta_ref), w_B);
+  }
+  // The loop's form (inner_laws.h): the plant's trigonometry and the reference yaw's, five sines and cosines
+  // fewer per right-hand side; the same result to the bit.
+  Eigen::Vector3d Control(const LoopTrig& trig, const Eigen::Vector3d& eta_ref, const Eigen::Vector3d&,
+                          const Eigen::Vector3d& w_B, const Eigen::Vector3d&, const double*, double*) const {
+    return Torque(So3AttitudeError(trig.eta, model::EulerTrig(eta_ref[0], eta_ref[1], trig.cos_yaw_ref,
+                                                             trig.sin_yaw_ref)),
+                  w_B);
+  }
+
+ private:
+  Eigen::Vector3d Torque(const Eigen::Vector3d& e_r, const Eigen::Vector3d& w_B) const {
     const Eigen::Vector3d jw = inertia_.cwiseProduct(w_B);
     const Eigen::Vector3d tau = inertia_.cwiseProduct(-kr_.cwiseProduct(e_r) - kw_.cwiseProduct(w_B)) + w_B.cross(jw);
     return {tau[0] / arm_, tau[1] / arm_, tau[2]};
   }
-
- private:
   Eigen::Vector3d kr_, kw_, inertia_;
   double arm_;
 };

@@ -4,6 +4,10 @@
 //   Eigen::Vector3d Control(const Eigen::Vector3d& eta_ref, const Eigen::Vector3d& eta, const Eigen::Vector3d& w_B,
 //                           const Eigen::Vector3d& eta_dot, const double* xc, double* dxc) const;
 // returning u_eta = [U2 [N], U3 [N], U4 [N m]] before saturation. eta [rad], w_B [rad/s] (body), eta_dot = W w_B.
+// A law that needs trigonometry of eta or eta_ref may also define
+//   Eigen::Vector3d Control(const LoopTrig& trig, eta_ref, eta, w_B, eta_dot, xc, dxc) const;
+// which the loops then call instead, handing it what they have computed already (no sine or cosine twice per
+// right-hand side); it must return exactly what the plain form returns.
 // All laws are const, allocation-free and thread-safe.
 #pragma once
 
@@ -13,8 +17,26 @@
 
 #include "qtune/core/math.h"
 #include "qtune/model/params.h"
+#include "qtune/model/quadrotor.h"
 
 namespace qtune::control {
+
+// The trigonometry a closed loop has computed in its right-hand side (see the law shape above).
+struct LoopTrig {
+  const model::EulerTrig& eta;  // of the plant's attitude eta
+  double cos_yaw_ref, sin_yaw_ref;  // std::cos and std::sin of eta_ref[2]
+};
+
+// Calls law.Control with the loop's trigonometry where the law takes it, else the plain form.
+template <class Law>
+Eigen::Vector3d ControlWith(const Law& law, const LoopTrig& trig, const Eigen::Vector3d& eta_ref,
+                            const Eigen::Vector3d& eta, const Eigen::Vector3d& w_B, const Eigen::Vector3d& eta_dot,
+                            const double* xc, double* dxc) {
+  if constexpr (requires { law.Control(trig, eta_ref, eta, w_B, eta_dot, xc, dxc); })
+    return law.Control(trig, eta_ref, eta, w_B, eta_dot, xc, dxc);
+  else
+    return law.Control(eta_ref, eta, w_B, eta_dot, xc, dxc);
+}
 
 // e = eta - eta_ref with the yaw error wrapped to (-pi, pi] (Sec. 2.4.2).
 inline Eigen::Vector3d AttitudeError(const Eigen::Vector3d& eta, const Eigen::Vector3d& eta_ref) {

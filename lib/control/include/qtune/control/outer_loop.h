@@ -44,6 +44,13 @@ class OuterLoop {
   // r, v: position [m] and velocity [m/s] (NED); xc: the 6 controller states; writes their derivatives to dxc.
   AttitudeCommand Evaluate(const model::ReferenceSample& ref, const Eigen::Vector3d& r, const Eigen::Vector3d& v,
                            const double* xc, double* dxc) const {
+    return Evaluate(ref, std::cos(ref.yaw), std::sin(ref.yaw), r, v, xc, dxc);
+  }
+  // The same with cos(ref.yaw) and sin(ref.yaw) from the caller, who has them already (a loop whose reference
+  // yaw is piecewise constant: closed_loop.h); the result is the same to the bit when they are std::cos and
+  // std::sin of ref.yaw.
+  AttitudeCommand Evaluate(const model::ReferenceSample& ref, double cos_yaw, double sin_yaw, const Eigen::Vector3d& r,
+                           const Eigen::Vector3d& v, const double* xc, double* dxc) const {
     const Eigen::Vector3d e = ref.position - r;
     Eigen::Vector3d a;
     for (int i = 0; i < 3; ++i) {
@@ -52,7 +59,7 @@ class OuterLoop {
       a[i] = Clamp(g_.kp * e[i] + g_.ki * xc[i] + g_.kd * xc[3 + i], -lim_.accel_max[i], lim_.accel_max[i]);
     }
     // Yaw-compensated mapping (Sec. 2.4.1), linear in a_c / g as printed, then the 25 deg limits.
-    const double c = std::cos(ref.yaw), s = std::sin(ref.yaw);
+    const double c = cos_yaw, s = sin_yaw;
     AttitudeCommand cmd;
     cmd.eta_ref[0] = Clamp((a[1] * c - a[0] * s) / gravity_, -lim_.tilt_max, lim_.tilt_max);
     cmd.eta_ref[1] = Clamp(-(a[0] * c + a[1] * s) / gravity_, -lim_.tilt_max, lim_.tilt_max);

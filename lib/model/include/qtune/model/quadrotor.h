@@ -34,6 +34,10 @@ struct EulerTrig {
   EulerTrig(double phi, double theta, double psi)
       : cphi(std::cos(phi)), sphi(std::sin(phi)), cth(std::cos(theta)), sth(std::sin(theta)),
         cpsi(std::cos(psi)), spsi(std::sin(psi)) {}
+  // The yaw's cosine and sine already known (a reference yaw that is constant over a run).
+  EulerTrig(double phi, double theta, double cos_psi, double sin_psi)
+      : cphi(std::cos(phi)), sphi(std::sin(phi)), cth(std::cos(theta)), sth(std::sin(theta)), cpsi(cos_psi),
+        spsi(sin_psi) {}
 };
 
 // R_BI, body -> inertial (Sec. 2.1.2), ZYX.

@@ -8,6 +8,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <bit>
+#include <cmath>
+#include <cstdint>
 
 #include "qtune/control/inner_laws.h"
 #include "qtune/control/outer_loop.h"
@@ -36,7 +39,14 @@ class CascadeLoop {
 
   CascadeLoop(const model::QuadrotorParams& plant, const control::OuterLoop& outer, const InnerLaw& inner,
               const model::Reference& reference, const model::WindWindow& wind)
-      : plant_(plant), outer_(outer), inner_(inner), reference_(reference), wind_(wind) {}
+      : plant_(plant), outer_(outer), inner_(inner), reference_(reference), wind_(wind),
+        moment_bar_(wind.r_cp.cross(wind.force_B)) {
+    // The reference yaw takes at most two values over a run (a step: 0, then yaw_final; the helix: helix_yaw),
+    // so their cosines and sines are computed here rather than in every right-hand side.
+    const bool step = reference.kind == model::Reference::Kind::kStep;
+    yaw_[0] = YawTrig::Of(step ? 0.0 : reference.helix_yaw);
+    yaw_[1] = YawTrig::Of(step ? reference.yaw_final : reference.helix_yaw);
+  }
 
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
@@ -48,12 +58,14 @@ class CascadeLoop {
     const Eigen::Vector3d eta = y.template segment<3>(model::kPhi);
     const Eigen::Vector3d w_B = y.template segment<3>(model::kP);
     const model::EulerTrig trig(eta[0], eta[1], eta[2]);
+    const YawTrig yaw = YawTrigOf(ref.yaw);
 
     const control::AttitudeCommand cmd =
-        outer_.Evaluate(ref, r, v, y.data() + kOuterOffset, dy.data() + kOuterOffset);
+        outer_.Evaluate(ref, yaw.c, yaw.s, r, v, y.data() + kOuterOffset, dy.data() + kOuterOffset);
     const Eigen::Vector3d eta_dot = model::EulerRates(trig, w_B);
-    const Eigen::Vector3d u_eta =
-        inner_.Control(cmd.eta_ref, eta, w_B, eta_dot, y.data() + kInnerOffset, dy.data() + kInnerOffset);
+    const Eigen::Vector3d u_eta = control::ControlWith(inner_, control::LoopTrig{trig, yaw.c, yaw.s}, cmd.eta_ref,
+                                                       eta, w_B, eta_dot, y.data() + kInnerOffset,
+                                                       dy.data() + kInnerOffset);
     const Eigen::Vector4d u_sat =
         model::SaturateInputs(plant_, Eigen::Vector4d(cmd.thrust, u_eta[0], u_eta[1], u_eta[2]));
 
@@ -61,7 +73,7 @@ class CascadeLoop {
     if (wind_.Active()) {
       const double g = model::Gate(t, wind_.t_on, wind_.t_off, wind_.tau_g);
       force_B = g * wind_.force_B;
-      moment_B = g * wind_.r_cp.cross(wind_.force_B);
+      moment_B = g * moment_bar_;
     }
     const model::PlantState x = y.template head<12>();
     model::PlantState dx;
@@ -77,11 +89,25 @@ class CascadeLoop {
   static State InitialState() { return State::Zero(); }
 
  private:
+  struct YawTrig {
+    double yaw, c, s;
+    static YawTrig Of(double yaw) { return {yaw, std::cos(yaw), std::sin(yaw)}; }
+  };
+  // cos and sin of a reference yaw: the precomputed pair when the yaw is one of them to the bit (so -0.0 is not
+  // taken for 0.0), else computed; the same doubles either way.
+  YawTrig YawTrigOf(double yaw) const {
+    for (const YawTrig& k : yaw_)
+      if (std::bit_cast<std::uint64_t>(k.yaw) == std::bit_cast<std::uint64_t>(yaw)) return k;
+    return YawTrig::Of(yaw);
+  }
+
   model::QuadrotorParams plant_;
   control::OuterLoop outer_;
   InnerLaw inner_;
   model::Reference reference_;
   model::WindWindow wind_;
+  Eigen::Vector3d moment_bar_;  // r_cp x F_bar
+  YawTrig yaw_[2];
 };
 
 // D3: eta_ref = 0, U1 = m g, the disturbance acts only through its moment r_cp x F_B(t).
@@ -103,8 +129,9 @@ class AttitudeLoop {
     const model::EulerTrig trig(eta[0], eta[1], eta[2]);
     const Eigen::Vector3d eta_ref = Eigen::Vector3d::Zero();
     const Eigen::Vector3d eta_dot = model::EulerRates(trig, w_B);
-    const Eigen::Vector3d u_eta =
-        inner_.Control(eta_ref, eta, w_B, eta_dot, y.data() + kInnerOffset, dy.data() + kInnerOffset);
+    // eta_ref = 0: cos 0 = 1 and sin 0 = 0 exactly.
+    const Eigen::Vector3d u_eta = control::ControlWith(inner_, control::LoopTrig{trig, 1.0, 0.0}, eta_ref, eta, w_B,
+                                                       eta_dot, y.data() + kInnerOffset, dy.data() + kInnerOffset);
     const Eigen::Vector4d u_sat =
         model::SaturateInputs(plant_, Eigen::Vector4d(plant_.HoverThrust(), u_eta[0], u_eta[1], u_eta[2]));
     const Eigen::Vector3d moment_B = model::Gate(t, wind_.t_on, wind_.t_off, wind_.tau_g) * moment_bar_;
