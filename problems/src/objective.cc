@@ -436,6 +436,8 @@ opt::Evaluation BoundObjective::Evaluate(const model::QuadrotorParams& plant, co
   out.metrics.Set("flip_margin", margin.margin);
   out.metrics.Set("margin_penalty", penalty_at(margin.margin));
   out.metrics.Set("margin_simulations", double(margin.simulations));
+  // The evaluation's RHS calls are J's and the margin search's (opt::SolveResult::rhs_calls sums them).
+  out.metrics.Set("rhs_calls", out.metrics.Find("rhs_calls").value_or(0.0) + margin.rhs_calls);
   if (margin.stopped) out.status = opt::EvalStatus::kPruned;
   return out;
 }

@@ -210,6 +210,9 @@ TEST(Objective, TheFlipMarginPenaltyIsTheEnvelopesShortfall) {
   EXPECT_EQ(e.metrics.At("margin_penalty"), 2.0 * (5.0 - margin));
   EXPECT_EQ(e.cost, j + 2.0 * (5.0 - margin));
   EXPECT_GE(e.metrics.At("margin_simulations"), 8.0);
+  // Its RHS calls are J's and the margin search's.
+  const opt::Evaluation j_only = EvaluateObjective(plant, set, io::ShippedScenario("s1-tuning"));
+  EXPECT_GT(e.metrics.At("rhs_calls"), j_only.metrics.At("rhs_calls") + 8 * 1000);
   // Pruning: a threshold between J and the cost stops the search with a lower bound above it; one above the cost
   // changes nothing.
   const double threshold = j + 0.5 * (e.cost - j);

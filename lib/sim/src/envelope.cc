@@ -160,7 +160,10 @@ CappedMargin CappedFlipMargin(const AzimuthSimulator& simulator, const CappedMar
     const double azimuth = o.azimuth_step_deg * k;
     auto stable_at = [&](double scale) {
       ++out.simulations;
-      return simulator.Run(azimuth, scale, workspace).cls == D3Class::kStable;
+      SimulationInfo info;
+      const bool stable = simulator.Run(azimuth, scale, workspace, &info).cls == D3Class::kStable;
+      out.rhs_calls += double(info.stats.rhs_calls);
+      return stable;
     };
     if (stable_at(out.margin)) continue;  // s*(azimuth) > m: the minimum stays
     double hi = out.margin;               // not stable

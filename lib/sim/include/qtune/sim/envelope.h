@@ -100,6 +100,7 @@ struct CappedMargin {
   double margin = 0.0;                 // min(cap, s_min); with `stopped`, an upper bound of it
   std::optional<double> azimuth_deg;   // the first azimuth of the margin when it is below the cap
   int simulations = 0;
+  double rhs_calls = 0.0;  // over all its simulations
   bool stopped = false;
 };
 
