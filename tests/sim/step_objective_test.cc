@@ -66,6 +66,31 @@ TEST(StepObjective, EqualsTheFullEvaluationOnEveryShippedSet) {
   }
 }
 
+// StepMetricsOf, the metric half of EvaluateStep, on the trajectory EvaluateStep recorded: the same metrics; on a
+// trajectory that ends before the step, the undefined ones; on a scenario that is not a step, an error.
+TEST(StepMetricsOf, IsTheMetricHalfOfEvaluateStep) {
+  const model::QuadrotorParams plant = io::DefaultPlantParams();
+  const Scenario d1 = io::ShippedScenario("d1");
+  for (const char* name : {"pid-pso", "smc-baseline"}) {
+    Trajectory tr;
+    const StepEvaluation full = EvaluateStep(plant, io::ResolveParameterSet(name), d1, &tr);
+    const StepEvaluation again = StepMetricsOf(tr, plant, d1);
+    ExpectSameTerms(StepObjectiveTermsOf(full), [&] {
+      StepEvaluation e = again;  // the terms' synthesis and sim parts come from the run, which StepMetricsOf has not
+      e.synthesis = full.synthesis;
+      e.sim = full.sim;
+      return StepObjectiveTermsOf(e);
+    }(), name);
+    ExpectSame(full.saturation_pct, again.saturation_pct, std::string(name) + " saturation");
+    ExpectSame(full.effort_normalized, again.effort_normalized, std::string(name) + " effort");
+    ASSERT_TRUE(full.position.rise_time.has_value() && again.position.rise_time.has_value()) << name;
+    ExpectSame(*full.position.rise_time, *again.position.rise_time, std::string(name) + " rise");
+  }
+  Trajectory early;
+  EXPECT_TRUE(std::isnan(StepMetricsOf(early, plant, d1).omega_rms));
+  EXPECT_THROW(StepMetricsOf(early, plant, io::ShippedScenario("d2")), InvalidInput);
+}
+
 TEST(StepObjective, EqualsTheFullEvaluationOnRandomPointsOfTheTuningBox) {
   const Scenario scenario = io::ShippedScenario("s1");
   std::mt19937_64 rng(20261217);

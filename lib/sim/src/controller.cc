@@ -162,16 +162,17 @@ ParameterSet MakeParameterSet(const Controller& controller, std::span<const std:
   const auto& params = controller.Info().parameters;
   std::vector<double> ordered(params.size(), std::nan(""));
   std::vector<bool> seen(params.size(), false);
-  for (const auto& [name, value] : values) {
+  for (const auto& entry : values) {  // not a structured binding: clang 14 (the fuzz build) cannot capture one
+    const std::string& name = entry.first;
     const auto it = std::find_if(params.begin(), params.end(), [&](const ParameterSpec& p) { return p.name == name; });
     if (it == params.end())
       throw InvalidInput(fmt::format("{}: unknown parameter '{}' for controller '{}' (expected {})", origin,
                                      Printable(name), controller.Info().name,
                                      fmt::join(ParameterNames(controller), ", ")));
     const auto i = static_cast<std::size_t>(it - params.begin());
-    if (seen[i]) throw InvalidInput(fmt::format("{}: parameter '{}' given twice", origin, name));
+    if (seen[i]) throw InvalidInput(fmt::format("{}: parameter '{}' given twice", origin, Printable(name)));
     seen[i] = true;
-    ordered[i] = value;
+    ordered[i] = entry.second;
   }
   for (std::size_t i = 0; i < params.size(); ++i) {
     if (!seen[i])

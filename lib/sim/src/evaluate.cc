@@ -82,10 +82,18 @@ StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const Parameter
   // (an optimizer's hot path) stop allocating it: BM_ObjectiveEvaluation_Pid 18.9 ms -> 6.45 ms (bench/README.md).
   thread_local Trajectory local;
   Trajectory& tr = trajectory ? *trajectory : local;
-  StepEvaluation out;
   tr.Clear();
-  const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &out.synthesis);
+  SynthesisInfo synthesis;
+  const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &synthesis);
+  StepEvaluation out = StepMetricsOf(tr, plant, scenario);
+  out.synthesis = synthesis;
   if (sim) out.sim = *sim;
+  return out;
+}
+
+StepEvaluation StepMetricsOf(const Trajectory& tr, const model::QuadrotorParams& plant, const Scenario& scenario) {
+  RequireMetrics(scenario, MetricsKind::kStep, "step");
+  StepEvaluation out;
   const model::Reference& ref = scenario.reference;
   const double t0 = ref.t_step;
   // A run that failed before the step has no step response: the status says so, the metrics stay empty.

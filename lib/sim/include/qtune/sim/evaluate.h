@@ -75,6 +75,11 @@ double SaturationPercent(const Trajectory& trajectory, const model::QuadrotorPar
 // S1 / D1 (scenario.metrics == kStep). If `trajectory` is not null the samples are kept there.
 StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const ParameterSet& params,
                             const Scenario& scenario, Trajectory* trajectory = nullptr);
+// The step metrics of a recorded trajectory, as EvaluateStep computes them after its simulation (its synthesis
+// and sim fields stay default): for trajectories from another integrator or another simulator, sampled from t = 0
+// as densely as scenario.max_spacing asks. Fewer than two samples, or none after the step: NaN metrics.
+StepEvaluation StepMetricsOf(const Trajectory& trajectory, const model::QuadrotorParams& plant,
+                             const Scenario& scenario);
 // D2 (scenario.metrics == kTracking).
 TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const ParameterSet& params,
                                     const Scenario& scenario, Trajectory* trajectory = nullptr);
