@@ -1,13 +1,38 @@
-# libFuzzer harnesses, one per input reader (docs/fuzzing.md): built with -DQTUNE_BUILD_FUZZERS=ON by clang, run
-# by scripts/fuzz.sh, never by ctest.
+# The fuzz harnesses, one per input reader (docs/fuzzing.md). With -DQTUNE_BUILD_FUZZERS=ON (clang) each is a
+# libFuzzer program that scripts/fuzz.sh runs. In every test build each is also linked with replay_main.cc into
+# qtune_fuzz_replay_NAME, and ctest replays the harness's seed corpus through it (label "fuzz-replay"): the
+# harnesses cannot rot unseen, and the shipped inputs meet the reader contract under the sanitizers too.
+set(_qtune_fuzz_seeds_json data tests/data)
+set(_qtune_fuzz_seeds_params data/params tests/data/params)
+set(_qtune_fuzz_seeds_plant data/plant)
+set(_qtune_fuzz_seeds_scenario data/scenarios tests/data/scenarios)
+set(_qtune_fuzz_seeds_objective data/objective)
+set(_qtune_fuzz_seeds_study_spec data/studies)
+set(_qtune_fuzz_seeds_synth_input data/synth)
+
 function(qtune_fuzzer name)
-  add_executable(qtune_fuzz_${name} ${name}_fuzz.cc)
-  target_link_libraries(qtune_fuzz_${name} PRIVATE ${ARGN} qtune_build_flags)
-  target_link_options(qtune_fuzz_${name} PRIVATE -fsanitize=fuzzer)
-  add_dependencies(qtune_fuzzers qtune_fuzz_${name})
+  if(QTUNE_BUILD_FUZZERS)
+    add_executable(qtune_fuzz_${name} ${name}_fuzz.cc)
+    target_link_libraries(qtune_fuzz_${name} PRIVATE ${ARGN} qtune_build_flags)
+    target_link_options(qtune_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+    add_dependencies(qtune_fuzzers qtune_fuzz_${name})
+  endif()
+  if(QTUNE_BUILD_TESTS)
+    add_executable(qtune_fuzz_replay_${name} ${name}_fuzz.cc replay_main.cc)
+    target_link_libraries(qtune_fuzz_replay_${name} PRIVATE ${ARGN} qtune_build_flags)
+    set(_seeds)
+    foreach(_dir IN LISTS _qtune_fuzz_seeds_${name})
+      list(APPEND _seeds ${PROJECT_SOURCE_DIR}/${_dir})
+    endforeach()
+    add_test(NAME FuzzReplay.${name} COMMAND qtune_fuzz_replay_${name} ${_seeds})
+    set_tests_properties(FuzzReplay.${name} PROPERTIES LABELS fuzz-replay
+                         ENVIRONMENT "QTUNE_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
+  endif()
 endfunction()
 
-add_custom_target(qtune_fuzzers)
+if(QTUNE_BUILD_FUZZERS)
+  add_custom_target(qtune_fuzzers)
+endif()
 qtune_fuzzer(json qtune::io)
 qtune_fuzzer(params qtune::io)
 qtune_fuzzer(plant qtune::io)
@@ -16,5 +41,9 @@ qtune_fuzzer(objective qtune::problems)
 qtune_fuzzer(study_spec qtune::study)
 # The synth reader lives in the CLI's sources (cli/synth_input.cc), compiled in here.
 qtune_fuzzer(synth_input qtune::control qtune::io nlohmann_json::nlohmann_json)
-target_sources(qtune_fuzz_synth_input PRIVATE ${PROJECT_SOURCE_DIR}/cli/synth_input.cc)
-target_include_directories(qtune_fuzz_synth_input PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+foreach(_target qtune_fuzz_synth_input qtune_fuzz_replay_synth_input)
+  if(TARGET ${_target})
+    target_sources(${_target} PRIVATE ${PROJECT_SOURCE_DIR}/cli/synth_input.cc)
+    target_include_directories(${_target} PRIVATE ${PROJECT_SOURCE_DIR}/cli)
+  endif()
+endforeach()

@@ -12,10 +12,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   static qtune::fuzz::InputFile file, saved;
   const auto& path = file.Write(data, size);
   qtune::fuzz::ExpectReaderContract([&] {
-    const qtune::control::ParameterSet set = qtune::io::LoadParameterSet(path);
+    const qtune::sim::ParameterSet set = qtune::io::LoadParameterSet(path);
     const auto& out = saved.Write(nullptr, 0);
     qtune::io::SaveParameterSet(set, out);
-    const qtune::control::ParameterSet again = qtune::io::LoadParameterSet(out);
+    const qtune::sim::ParameterSet again = qtune::io::LoadParameterSet(out);
     if (again.controller != set.controller || again.values != set.values || again.name != set.name ||
         again.source != set.source) {
       std::fprintf(stderr, "round trip: the saved parameter set loads differently\n");
