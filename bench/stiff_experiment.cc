@@ -8,7 +8,7 @@
 // The integrator tried: Shampine's ode23s formula (L. F. Shampine, M. W. Reichelt, "The MATLAB ODE suite", SIAM
 // J. Sci. Comput. 18(1), 1997, Sec. 3.1): a modified Rosenbrock (W-) formula of order 2 with a third-order error
 // estimate, L-stable, FSAL, with its quadratic dense output. W = I - h d J with J a forward-difference Jacobian
-// (18 right-hand sides), refreshed every step or kept until a rejection or `jacobian_every` steps (the formula
+// (18 right-hand sides), refreshed every step, or kept for `jacobian_every` steps and until a rejection (the formula
 // keeps order 2 with any W, so reuse is allowed; the error estimate is then less sharp). S1 is autonomous on
 // either side of the step at t_step (no wind, piecewise constant reference), so the integration is split there
 // and df/dt = 0 on each part exactly. Samples: as sim::Simulate (every step end, and the dense output at most
@@ -148,7 +148,7 @@ Stats Ode23s(const Loop& loop, double t0, double tf, Vec& y, const Ode23sOptions
       absh = failed_once ? std::max(hmin, 0.5 * absh)
                          : std::max(hmin, absh * std::max(0.5, 0.8 * std::pow(o.rtol / err, kPow)));
       failed_once = true;
-      need_jacobian = true;  // a rejection may mean a stale Jacobian
+      need_jacobian = since_jacobian > 0;  // a rejection may mean a stale Jacobian (not one made at this y)
       h = absh;
     }
   }
