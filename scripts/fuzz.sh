@@ -11,16 +11,12 @@ cd "$(dirname "$0")/.."
 name="${1:?usage: scripts/fuzz.sh NAME [SECONDS]}"
 seconds="${2:-600}"
 build_dir="${QTUNE_FUZZ_BUILD_DIR:-build-fuzz}"
-case "$name" in
-  json)        seeds=(data tests/data) ;;
-  params)      seeds=(data/params tests/data/params) ;;
-  plant)       seeds=(data/plant) ;;
-  scenario)    seeds=(data/scenarios tests/data/scenarios) ;;
-  objective)   seeds=(data/objective) ;;
-  study_spec)  seeds=(data/studies) ;;
-  synth_input) seeds=(data/synth) ;;
-  *) echo "scripts/fuzz.sh: unknown harness '$name'" >&2; exit 2 ;;
-esac
+# The harness's seed directories: its line of tests/fuzz/seeds.txt (shared with the FuzzReplay tests).
+read -r -a seeds < <(awk -v n="$name" '$1 == n { $1 = ""; print }' tests/fuzz/seeds.txt) || true  # no line: empty
+if [ "${#seeds[@]}" -eq 0 ]; then
+  echo "scripts/fuzz.sh: unknown harness '$name' (expected one of: $(awk '!/^#/ { printf "%s%s", sep, $1; sep = " " }' tests/fuzz/seeds.txt))" >&2
+  exit 2
+fi
 mkdir -p "$build_dir/corpus/$name" "$build_dir/artifacts"
 # A reader must answer within 10 s and 2 GiB; inputs up to 64 KiB (the shipped files are at most a few KiB).
 exec nice -n 19 "$build_dir/tests/fuzz/qtune_fuzz_$name" "${@:3}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \

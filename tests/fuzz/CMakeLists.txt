@@ -2,13 +2,14 @@
 # libFuzzer program that scripts/fuzz.sh runs. In every test build each is also linked with replay_main.cc into
 # qtune_fuzz_replay_NAME, and ctest replays the harness's seed corpus through it (label "fuzz-replay"): the
 # harnesses cannot rot unseen, and the shipped inputs meet the reader contract under the sanitizers too.
-set(_qtune_fuzz_seeds_json data tests/data)
-set(_qtune_fuzz_seeds_params data/params tests/data/params)
-set(_qtune_fuzz_seeds_plant data/plant)
-set(_qtune_fuzz_seeds_scenario data/scenarios tests/data/scenarios)
-set(_qtune_fuzz_seeds_objective data/objective)
-set(_qtune_fuzz_seeds_study_spec data/studies)
-set(_qtune_fuzz_seeds_synth_input data/synth)
+# Seeds: tests/fuzz/seeds.txt, one line per harness (shared with scripts/fuzz.sh).
+file(STRINGS ${CMAKE_CURRENT_SOURCE_DIR}/seeds.txt _qtune_fuzz_seed_lines REGEX "^[a-z_]+ ")
+foreach(_line IN LISTS _qtune_fuzz_seed_lines)
+  string(REPLACE " " ";" _fields "${_line}")
+  list(POP_FRONT _fields _harness)
+  set(_qtune_fuzz_seeds_${_harness} ${_fields})
+endforeach()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/seeds.txt)
 
 function(qtune_fuzzer name)
   if(QTUNE_BUILD_FUZZERS)
@@ -20,6 +21,9 @@ function(qtune_fuzzer name)
   if(QTUNE_BUILD_TESTS)
     add_executable(qtune_fuzz_replay_${name} ${name}_fuzz.cc replay_main.cc)
     target_link_libraries(qtune_fuzz_replay_${name} PRIVATE ${ARGN} qtune_build_flags)
+    if(NOT _qtune_fuzz_seeds_${name})
+      message(FATAL_ERROR "tests/fuzz/seeds.txt has no line for the harness '${name}'")
+    endif()
     set(_seeds)
     foreach(_dir IN LISTS _qtune_fuzz_seeds_${name})
       list(APPEND _seeds ${PROJECT_SOURCE_DIR}/${_dir})
