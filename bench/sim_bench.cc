@@ -9,6 +9,7 @@
 #include "qtune/ode/dormand_prince.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
+#include "qtune/sim/plant_samples.h"
 #include "qtune/sim/trajectory.h"
 
 namespace {
@@ -29,8 +30,10 @@ struct Fixture {
   sim::PidPidConfig pid = sim::ToPidPid(io::ResolveParameterSet("pid-pso"));
   sim::PidSmcConfig smc = sim::ToPidSmc(io::ResolveParameterSet("smc-pso"));
   sim::PidLqrConfig lqr = sim::ToPidLqr(io::ResolveParameterSet("lqr-pso"));
+  sim::PidHinfConfig hinf = sim::ToPidHinf(io::ResolveParameterSet("hinf-pso"));
   sim::PidSo3Config so3 = sim::ToPidSo3(io::ResolveParameterSet("so3-baseline"));
   Eigen::Matrix<double, 3, 6> lqr_gain = control::SynthesizeLqrGain(plant, lqr.q, lqr.r).K;
+  Eigen::Matrix<double, 3, 6> hinf_gain = control::SynthesizeHinfGain(plant, hinf.wa, hinf.wr, hinf.wu).K;
   control::OuterLoopLimits limits;
   Fixture() { limits.thrust_max = plant.u1_max; }
 
@@ -46,6 +49,11 @@ struct Fixture {
   sim::CascadeLoop<control::StateFeedbackAttitudeLaw> StateFeedbackLoop() const {
     return {plant, control::OuterLoop(lqr.outer, limits, plant.mass, plant.gravity),
             control::StateFeedbackAttitudeLaw(lqr_gain), StepReference(), {}};
+  }
+  sim::CascadeLoop<control::StateFeedbackAttitudeLaw> LqrLoop() const { return StateFeedbackLoop(); }
+  sim::CascadeLoop<control::StateFeedbackAttitudeLaw> HinfLoop() const {
+    return {plant, control::OuterLoop(hinf.outer, limits, plant.mass, plant.gravity),
+            control::StateFeedbackAttitudeLaw(hinf_gain), StepReference(), {}};
   }
   sim::CascadeLoop<control::GeometricAttitudeLaw> So3Loop() const {
     return {plant, control::OuterLoop(so3.outer, limits, plant.mass, plant.gravity),
@@ -144,9 +152,42 @@ void RunS1(benchmark::State& state, const Loop& loop, bool sampled) {
                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// S1 over the objective's 20 s horizon at rtol 1e-8 / atol 1e-9: integration only.
+// S1 over the objective's 20 s horizon at rtol 1e-8 / atol 1e-9: integration only (LQR and H-infinity: the gain
+// synthesized once, outside the timing), at each family's published PSO set (SO3: its baseline set).
 void BM_S1Simulation20s_Pid(benchmark::State& state) { RunS1(state, F().PidLoop(), false); }
 void BM_S1Simulation20s_Smc(benchmark::State& state) { RunS1(state, F().SmcLoop(), false); }
+void BM_S1Simulation20s_Lqr(benchmark::State& state) { RunS1(state, F().LqrLoop(), false); }
+void BM_S1Simulation20s_Hinf(benchmark::State& state) { RunS1(state, F().HinfLoop(), false); }
+void BM_S1Simulation20s_So3(benchmark::State& state) { RunS1(state, F().So3Loop(), false); }
+BENCHMARK(BM_S1Simulation20s_Lqr)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_S1Simulation20s_Hinf)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_S1Simulation20s_So3)->Unit(benchmark::kMillisecond);
+
+// The same integration with J's plant states interpolated at the 1 ms samples and handed, a step's batch at a
+// time, to an observer that does nothing with them: the cost of the sampling alone, between
+// BM_S1Simulation20s_Pid and the objective.
+class NullObserver final : public sim::PlantSampleObserver {
+ public:
+  sim::PlantStateMask StatesRead() const override {
+    return sim::kAllPlantStates & ~sim::PlantStateMask((1u << model::kVx) | (1u << model::kVy) | (1u << model::kVz));
+  }
+  void OnSample(double t, const double* x) override { sum_ += t + x[0]; }
+  void OnSamples(const double* t, const double* x, int count) override { sum_ += t[count - 1] + x[0]; }
+  double sum_ = 0.0;
+};
+void BM_S1Simulation20sPlantSamples_Pid(benchmark::State& state) {
+  ode::Options o;
+  o.rtol = 1e-8;
+  o.atol = 1e-9;
+  NullObserver observer;
+  const auto loop = F().PidLoop();
+  for (auto _ : state) {
+    auto info = sim::SimulatePlantSamples(loop, 20.0, o, 1e-3, observer);
+    benchmark::DoNotOptimize(info);
+  }
+  benchmark::DoNotOptimize(observer.sum_);
+}
+BENCHMARK(BM_S1Simulation20sPlantSamples_Pid)->Unit(benchmark::kMillisecond);
 // The same with the metric samples recorded (1 ms spacing), into a reused trajectory.
 void BM_S1Simulation20sSampled_Pid(benchmark::State& state) { RunS1(state, F().PidLoop(), true); }
 void BM_S1Simulation20sSampled_Smc(benchmark::State& state) { RunS1(state, F().SmcLoop(), true); }

@@ -99,6 +99,42 @@ TEST(DormandPrince, DenseOutputMatchesStepEnds) {
   Integrate<2>(Oscillator{}, 0.0, 3.0, y, o, observe);
 }
 
+// The batched and ranged forms of the interpolant are the single-time form, bit for bit, at every time of every
+// step (they exist for speed: the metric sampling of step_objective.h relies on the equality).
+TEST(DormandPrince, BatchedAndRangedInterpolantsEqualEvaluateToTheBit) {
+  Options o;
+  o.rtol = 1e-6;
+  o.atol = 1e-9;
+  Vec2 y(1.0, 0.0);
+  int steps = 0;
+  auto observe = [&](const DenseStep<2>& step) {
+    ++steps;
+    constexpr int kBatch = DenseStep<2>::kBatch;
+    for (int n = 1; n <= kBatch; ++n) {
+      double t[kBatch];
+      for (int m = 0; m < n; ++m) t[m] = step.t_begin() + (step.t_end() - step.t_begin()) * (m + 1) / (n + 1);
+      const auto weights = step.WeightsAt(t, n);
+      double batch[kBatch][2];
+      step.EvaluateRange(weights, 0, 2, &batch[0][0], 2);
+      double second_only[kBatch];
+      step.EvaluateRange(weights, 1, 1, second_only, 1);
+      for (int m = 0; m < n; ++m) {
+        Vec2 single;
+        step.Evaluate(t[m], &single);
+        double ranged[2];
+        step.EvaluateRange(t[m], 0, 2, ranged);
+        for (int c = 0; c < 2; ++c) {
+          EXPECT_EQ(batch[m][c], single[c]) << "t " << t[m] << " component " << c << " batch of " << n;
+          EXPECT_EQ(ranged[c], single[c]);
+        }
+        EXPECT_EQ(second_only[m], single[1]);
+      }
+    }
+  };
+  Integrate<2>(Oscillator{}, 0.0, 3.0, y, o, observe);
+  EXPECT_GT(steps, 10);
+}
+
 TEST(DormandPrince, ToleranceControlsTheError) {
   // Exponential decay y' = -y, y(10) = e^-10: the error follows the tolerance.
   auto error = [](double rtol) {

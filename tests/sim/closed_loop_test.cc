@@ -2,15 +2,18 @@
 // sequence, the hot path allocates nothing, and the D3 terminal events classify a flip.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <new>
+#include <vector>
 
 #include "qtune/control/attitude_synthesis.h"
 #include "qtune/io/data.h"
 #include "qtune/sim/shipped_controllers.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
+#include "qtune/sim/plant_samples.h"
 #include "qtune/sim/trajectory.h"
 
 #include "../support/allocation_counter.h"
@@ -91,6 +94,64 @@ TEST(ClosedLoop, DeterministicAndSamplingIndependent) {
   // Samples are no further apart than the requested spacing and include every step end.
   for (std::size_t i = 1; i < a.size(); ++i) ASSERT_LE(a.t[i] - a.t[i - 1], 1e-3 * (1 + 1e-9));
   EXPECT_GE(static_cast<long>(a.size()), ia.stats.steps + 1);
+}
+
+// Records what a PlantSampleObserver is handed, through OnSample (the default OnSamples) or through its own
+// OnSamples, reading all states or only some.
+class RecordingObserver final : public PlantSampleObserver {
+ public:
+  RecordingObserver(PlantStateMask read, bool batches) : read_(read), batches_(batches) {}
+  PlantStateMask StatesRead() const override { return read_; }
+  void OnSample(double t, const double* x) override {
+    times.push_back(t);
+    values.emplace_back(x, x + 12);
+  }
+  void OnSamples(const double* t, const double* x, int count) override {
+    ASSERT_GT(count, 0);
+    ++batch_calls;
+    max_batch = std::max(max_batch, count);
+    if (!batches_) return PlantSampleObserver::OnSamples(t, x, count);
+    for (int m = 0; m < count; ++m) OnSample(t[m], x + 12 * m);
+  }
+  std::vector<double> times;
+  std::vector<std::vector<double>> values;
+  long batch_calls = 0;
+  int max_batch = 0;
+
+ private:
+  PlantStateMask read_;
+  bool batches_;
+};
+
+// The samples handed to an observer are those a Trajectory records, bit for bit, times and every state it reads;
+// the step's samples come in batches, the step end with the last.
+TEST(ClosedLoop, PlantSamplesAreTheTrajectorysSamplesToTheBit) {
+  const Loops l;
+  const auto loop = l.Pid(Step());
+  Trajectory tr;
+  const auto info = Simulate(loop, 10.0, Tight(), 1e-3, &tr);
+  const PlantStateMask no_velocities =
+      kAllPlantStates & ~PlantStateMask((1u << model::kVx) | (1u << model::kVy) | (1u << model::kVz));
+  for (const PlantStateMask read : {kAllPlantStates, no_velocities, PlantStateMask(1u << model::kPsi)}) {
+    for (const bool batches : {false, true}) {
+      RecordingObserver observer(read, batches);
+      const auto si = SimulatePlantSamples(loop, 10.0, Tight(), 1e-3, observer);
+      EXPECT_EQ(si.stats.steps, info.stats.steps);
+      EXPECT_EQ(si.stats.rhs_calls, info.stats.rhs_calls);
+      // At least one batch per step (the end rides with the last), at most kBatch interior points and the end each.
+      EXPECT_GE(observer.batch_calls, info.stats.steps);
+      EXPECT_LE(observer.max_batch, ode::DenseStep<decltype(loop)::kStates>::kBatch + 1);
+      ASSERT_EQ(observer.times.size(), tr.size());
+      for (std::size_t i = 0; i < tr.size(); ++i) {
+        ASSERT_EQ(observer.times[i], tr.t[i]) << "sample " << i;
+        for (int k = 0; k < 12; ++k) {
+          if (read >> k & 1u) {
+            ASSERT_EQ(observer.values[i][k], tr.x[k][i]) << "sample " << i << " state " << k;
+          }
+        }
+      }
+    }
+  }
 }
 
 TEST(ClosedLoop, HotPathAllocatesNothing) {

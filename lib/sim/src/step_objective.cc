@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <optional>
 
@@ -24,6 +26,23 @@ using namespace piecewise;
 // The plant state of each StepChannel.
 constexpr std::array<int, 6> kChannelState = {model::kX, model::kY, model::kZ, model::kPhi, model::kTheta,
                                               model::kPsi};
+
+// Two doubles in one SSE2 register (GCC and Clang vector extensions): each operation acts on both lanes with
+// the IEEE rounding of the scalar operation, so a lane's result equals the scalar code's to the bit.
+using Pair = double __attribute__((vector_size(16)));
+using PairMask = std::int64_t __attribute__((vector_size(16)));  // a comparison's lanes: all ones or zero
+inline Pair Load(const double* p) {
+  Pair v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+inline void Store(double* p, Pair v) { std::memcpy(p, &v, sizeof v); }
+inline Pair Broadcast(double x) { return Pair{x, x}; }
+// std::abs: the sign bit cleared.
+inline Pair Abs(Pair v) {
+  constexpr std::int64_t kMagnitude = std::numeric_limits<std::int64_t>::max();
+  return reinterpret_cast<Pair>(reinterpret_cast<PairMask>(v) & PairMask{kMagnitude, kMagnitude});
+}
 
 // ValueOnPiece of metrics.cc: the linear interpolant of (ta, va), (tb, vb) at x, exact at the ends.
 inline double ValueOnPiece(double ta, double va, double tb, double vb, double x) {
@@ -46,6 +65,7 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
       Require(y_final != 0.0, "StepResponse: y_final", "must differ from y_initial");
       Step& s = step_[j];
       s.y_final = y_final;
+      reference_[kStepReferenceChannels[j]] = y_final;
       const double dy = y_final - 0.0;
       s.mag = std::abs(dy);
       s.sgn = dy > 0.0 ? 1.0 : -1.0;
@@ -53,7 +73,25 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     }
   }
 
+  // J reads positions, attitude and body rates, not the velocities.
+  PlantStateMask StatesRead() const override {
+    PlantStateMask mask = 0;
+    for (int state : kChannelState) mask |= PlantStateMask(1u << state);
+    for (int state : {model::kP, model::kQ, model::kR}) mask |= PlantStateMask(1u << state);
+    return mask;
+  }
+
+  void OnSamples(const double* t, const double* x, int count) override {
+    int m = 0;
+    for (; m < count && !steady_; ++m) OnSample(t[m], x + 12 * m);
+    for (; m < count; ++m) SteadyPiece(t[m], x + 12 * m);
+  }
+
   void OnSample(double t, const double* x) override {
+    if (steady_) {
+      SteadyPiece(t, x);
+      return;
+    }
     double v[6];
     for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];
     const double rate = x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
@@ -68,6 +106,11 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     for (int c = 0; c < 6; ++c) v_[c] = v[c];
     rate_ = rate;
     ++samples_;
+    // From here every piece lies after the step and the band has started: SteadyPiece's case.
+    if (band_started_ && t_ >= start_ && t_ >= t0_) {
+      steady_ = true;
+      for (int c = 0; c < 6; ++c) e_[c] = reference_[c] - v_[c];
+    }
   }
 
   bool Continue(double t) override {
@@ -121,6 +164,53 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     BandTracker band{0.0, 0.0};
   };
   static bool IsStepChannel(int c) { return c != kChPhi && c != kChTheta; }
+
+  // Piece's work on a piece [t_, t] after the step, once the band has started: there lo = ta, a = va, and each
+  // channel's signal is its error e = reference - v (0 - v = -v for phi and theta, whose IAE and ITAE depend on
+  // |v| and on where v changes sign only, so the pieces are those of Piece to the bit). The six channels go
+  // in three pairs through two-lane vectors (each lane the operations of PieceAbs and LinearMoment in their
+  // order, so the same bits as one channel at a time); a piece in which some channel changes sign, which is
+  // rare, takes the split formulas of PieceAbs and PieceTimeAbs for that channel.
+  void SteadyPiece(double tb, const double* x) {
+    const double ta = t_;
+    const double h = tb - ta, wa = ta - t0_, wb = tb - t0_;
+    const double rate = x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
+    rate_integral_ += PieceIntegral(h, rate_, rate);
+    alignas(16) double v[6], eb[6], iae[6], itae[6];
+    for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];
+    const Pair half_h = Broadcast(0.5 * h), hv = Broadcast(h), wav = Broadcast(wa), wbv = Broadcast(wb);
+    PairMask sign_change = {0, 0};
+    for (int c = 0; c < 6; c += 2) {
+      const Pair ea = Load(e_ + c);
+      const Pair ebv = Load(reference_ + c) - Load(v + c);
+      const Pair aa = Abs(ea), ab = Abs(ebv);
+      Store(eb + c, ebv);
+      Store(iae + c, half_h * (aa + ab));                                       // PieceAbs, no sign change
+      Store(itae + c, hv * (wav * (2.0 * aa + ab) + wbv * (aa + 2.0 * ab)) / 6.0);  // LinearMoment
+      sign_change |= ((ea < 0.0) & (ebv > 0.0)) | ((ea > 0.0) & (ebv < 0.0));      // SignChange
+    }
+    if (sign_change[0] | sign_change[1]) {
+      for (int c = 0; c < 6; ++c) {
+        if (!SignChange(e_[c], eb[c])) continue;
+        iae[c] = PieceAbs(h, e_[c], eb[c]);
+        itae[c] = PieceTimeAbs(ta, e_[c], tb, eb[c], t0_);
+      }
+    }
+    for (int c = 0; c < 6; c += 2) {
+      Store(iae_.data() + c, Load(iae_.data() + c) + Load(iae + c));
+      Store(itae_.data() + c, Load(itae_.data() + c) + Load(itae + c));
+    }
+    for (int j = 0; j < 4; ++j) {
+      const int c = kStepReferenceChannels[j];
+      Step& s = step_[j];
+      UpdateMax(s.peak, s.sgn * (v[c] - s.y_final));
+      s.band.Piece(ta, e_[c], tb, eb[c]);
+    }
+    t_ = tb;
+    for (int c = 0; c < 6; ++c) e_[c] = eb[c];
+    rate_ = rate;
+    ++samples_;
+  }
   static int StepIndex(int c) { return c == kChPsi ? 3 : c; }
 
   void Piece(double ta, const double* va, double rate_a, double tb, const double* vb, double rate_b) {
@@ -171,7 +261,10 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
   bool pre_step_ = false;
   bool band_started_ = false;
   long samples_ = 0;
-  double t_ = 0.0, v_[6] = {}, rate_ = 0.0;  // the previous sample
+  double t_ = 0.0, v_[6] = {}, rate_ = 0.0;  // the previous sample (v_ until steady_, e_ from then on)
+  bool steady_ = false;
+  alignas(16) double e_[6] = {};
+  alignas(16) double reference_[6] = {};  // y_final of x, y, z, psi; 0 for phi and theta
   std::array<double, 6> iae_{}, itae_{};
   Step step_[4];
   double rate_integral_ = 0.0;

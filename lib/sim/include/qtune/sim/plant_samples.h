@@ -1,22 +1,39 @@
 // The plant states at the metric sample times, handed to an observer as the integration goes, instead of
 // recorded into a Trajectory: for objectives that need a few integrals and maxima of the states, not the
 // response itself (qtune/sim/step_objective.h). No storage, no controller outputs: the cost per sample is one
-// evaluation of the interpolant on the 12 plant states (docs/architecture.md "The hot path").
+// evaluation of the interpolant on the plant states the observer reads (docs/architecture.md "The hot path").
 #pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 
 #include "qtune/sim/trajectory.h"
 
 namespace qtune::sim {
 
+// A set of plant states: bit i is model::PlantIndex i.
+using PlantStateMask = std::uint16_t;
+inline constexpr PlantStateMask kAllPlantStates = 0x0FFF;
+
 // Receives the samples of one simulation, in increasing time. Called on the simulating thread only.
 class PlantSampleObserver {
  public:
   virtual ~PlantSampleObserver() = default;
+  // The states OnSample reads, asked once before the first sample. At interior sample times only these are
+  // interpolated (the interpolant is the sampling's main cost); the others hold unspecified values there.
+  virtual PlantStateMask StatesRead() const { return kAllPlantStates; }
   // t [s]; plant12: the 12 plant states (model::PlantIndex order; attitude-only runs: position and velocity 0),
   // valid during the call. The first call is at t = 0 with the initial state. The times and values are those a
   // Trajectory recorded by Simulate holds, bit for bit: every accepted step end, and inside a step longer than the
   // sample spacing the same equally spaced interior points.
   virtual void OnSample(double t, const double* plant12) = 0;
+  // Several consecutive samples at once: t[m] and the 12 states plant12[12 m .. 12 m + 12), m < count. The
+  // simulation hands over the samples of a step this way (the interior points in batches, the step end with the
+  // last), so that an observer can work through them without a virtual call each. The default calls OnSample.
+  virtual void OnSamples(const double* t, const double* plant12, int count) {
+    for (int m = 0; m < count; ++m) OnSample(t[m], plant12 + 12 * m);
+  }
   // Called after the samples of each accepted step, t its end: false stops the run there (SimulationInfo's status
   // is then ode::Status::kStopped). The default never stops.
   virtual bool Continue(double /*t*/) { return true; }
@@ -45,22 +62,50 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
           "gives more than 1e9 samples over the horizon");
   State y = Loop::InitialState();
   double plant12[12] = {};
-  auto from_state = [&](double time, const State& state) {
-    for (int i = 0; i < Block::kCount; ++i) plant12[Block::kDestination + i] = state[Block::kSource + i];
-    observer.OnSample(time, plant12);
+  constexpr int kBatch = ode::DenseStep<Loop::kStates>::kBatch;
+  double times[kBatch + 1];
+  double values[kBatch + 1][12] = {};  // a batch of samples (states the observer does not read stay 0 or stale)
+  // The maximal runs of read states inside the loop's plant block, interpolated at interior sample times.
+  struct Run {
+    int source, destination, count;
   };
-  from_state(0.0, y);
+  Run runs[12];
+  int run_count = 0;
+  const PlantStateMask read = observer.StatesRead();
+  for (int i = 0; i < Block::kCount; ++i) {
+    if (!(read >> (Block::kDestination + i) & 1u)) continue;
+    if (run_count > 0 && runs[run_count - 1].source + runs[run_count - 1].count == Block::kSource + i) {
+      ++runs[run_count - 1].count;
+    } else {
+      runs[run_count++] = {Block::kSource + i, Block::kDestination + i, 1};
+    }
+  }
+  for (int i = 0; i < Block::kCount; ++i) plant12[Block::kDestination + i] = y[Block::kSource + i];
+  observer.OnSample(0.0, plant12);
   auto step_observer = [&](const ode::DenseStep<Loop::kStates>& step) {
     const double t0 = step.t_begin(), t1 = step.t_end();
-    if (max_spacing > 0.0 && t1 - t0 > max_spacing) {
-      const int pieces = static_cast<int>(std::ceil((t1 - t0) / max_spacing));
-      for (int j = 1; j < pieces; ++j) {
-        const double ti = t0 + (t1 - t0) * j / pieces;
-        step.EvaluateRange(ti, Block::kSource, Block::kCount, plant12 + Block::kDestination);
-        observer.OnSample(ti, plant12);
+    const int pieces = max_spacing > 0.0 && t1 - t0 > max_spacing
+                           ? static_cast<int>(std::ceil((t1 - t0) / max_spacing))
+                           : 1;
+    // The interior points j = 1 .. pieces - 1 in batches of at most kBatch, the step end with the last batch.
+    int j0 = 1;
+    do {
+      const int n = std::min(kBatch, pieces - j0);
+      if (n > 0) {
+        for (int m = 0; m < n; ++m) times[m] = t0 + (t1 - t0) * (j0 + m) / pieces;
+        const auto weights = step.WeightsAt(times, n);
+        for (int r = 0; r < run_count; ++r)
+          step.EvaluateRange(weights, runs[r].source, runs[r].count, &values[0][runs[r].destination], 12);
+        j0 += n;
       }
-    }
-    from_state(t1, step.y_end());
+      int count = n;
+      if (j0 >= pieces) {
+        times[count] = t1;
+        for (int i = 0; i < Block::kCount; ++i) values[count][Block::kDestination + i] = step.y_end()[Block::kSource + i];
+        ++count;
+      }
+      observer.OnSamples(times, &values[0][0], count);
+    } while (j0 < pieces);
     return observer.Continue(t1);
   };
   const ode::Result r = ode::Integrate<Loop::kStates>(loop, 0.0, horizon, y, options, step_observer, events);
