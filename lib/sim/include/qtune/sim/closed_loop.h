@@ -50,7 +50,10 @@ class CascadeLoop {
 
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
-  void Evaluate(double t, const State& y, State& dy, LoopOutputs* out) const {
+  // flatten: everything this calls is inlined into it (outer loop, inner law, saturation, plant). GCC 12 had
+  // stopped inlining the outer loop and the inner law once they took the loop's trigonometry, and the calls cost
+  // a third of the right-hand side (bench/README.md "part 4"); inlining changes no result (no contraction).
+  [[gnu::flatten]] void Evaluate(double t, const State& y, State& dy, LoopOutputs* out) const {
     using model::PlantIndex;
     const model::ReferenceSample ref = reference_.At(t);
     const Eigen::Vector3d r = y.template segment<3>(model::kX);
@@ -123,7 +126,8 @@ class AttitudeLoop {
 
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
-  void Evaluate(double t, const State& y, State& dy, LoopOutputs* out) const {
+  // flatten: as CascadeLoop::Evaluate.
+  [[gnu::flatten]] void Evaluate(double t, const State& y, State& dy, LoopOutputs* out) const {
     const Eigen::Vector3d eta = y.template segment<3>(0);
     const Eigen::Vector3d w_B = y.template segment<3>(3);
     const model::EulerTrig trig(eta[0], eta[1], eta[2]);
