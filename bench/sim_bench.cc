@@ -5,11 +5,11 @@
 #include "qtune/control/attitude_synthesis.h"
 #include "qtune/control/geometric_law.h"
 #include "qtune/io/data.h"
-#include "qtune/sim/shipped_controllers.h"
 #include "qtune/ode/dormand_prince.h"
 #include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/sim/plant_samples.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/sim/trajectory.h"
 
 namespace {
@@ -52,8 +52,11 @@ struct Fixture {
   }
   sim::CascadeLoop<control::StateFeedbackAttitudeLaw> LqrLoop() const { return StateFeedbackLoop(); }
   sim::CascadeLoop<control::StateFeedbackAttitudeLaw> HinfLoop() const {
-    return {plant, control::OuterLoop(hinf.outer, limits, plant.mass, plant.gravity),
-            control::StateFeedbackAttitudeLaw(hinf_gain), StepReference(), {}};
+    return {plant,
+            control::OuterLoop(hinf.outer, limits, plant.mass, plant.gravity),
+            control::StateFeedbackAttitudeLaw(hinf_gain),
+            StepReference(),
+            {}};
   }
   sim::CascadeLoop<control::GeometricAttitudeLaw> So3Loop() const {
     return {plant, control::OuterLoop(so3.outer, limits, plant.mass, plant.gravity),
@@ -152,8 +155,8 @@ void RunS1(benchmark::State& state, const Loop& loop, bool sampled) {
                                                     benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
-// S1 over the objective's 20 s horizon at rtol 1e-8 / atol 1e-9: integration only (LQR and H-infinity: the gain
-// synthesized once, outside the timing), at each family's published PSO set (SO3: its baseline set).
+// S1 over the objective's 20 s horizon at rtol 1e-8 / atol 1e-9: integration only (LQR and H-infinity: the
+// gain synthesized once, outside the timing), at each family's published PSO set (SO3: its baseline set).
 void BM_S1Simulation20s_Pid(benchmark::State& state) { RunS1(state, F().PidLoop(), false); }
 void BM_S1Simulation20s_Smc(benchmark::State& state) { RunS1(state, F().SmcLoop(), false); }
 void BM_S1Simulation20s_Lqr(benchmark::State& state) { RunS1(state, F().LqrLoop(), false); }
@@ -169,7 +172,8 @@ BENCHMARK(BM_S1Simulation20s_So3)->Unit(benchmark::kMillisecond);
 class NullObserver final : public sim::PlantSampleObserver {
  public:
   sim::PlantStateMask StatesRead() const override {
-    return sim::kAllPlantStates & ~sim::PlantStateMask((1u << model::kVx) | (1u << model::kVy) | (1u << model::kVz));
+    return sim::kAllPlantStates &
+           ~sim::PlantStateMask((1u << model::kVx) | (1u << model::kVy) | (1u << model::kVz));
   }
   void OnSample(double t, const double* x) override { sum_ += t + x[0]; }
   void OnSamples(const double* t, const double* x, int count) override { sum_ += t[count - 1] + x[0]; }

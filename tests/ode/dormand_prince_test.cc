@@ -99,8 +99,8 @@ TEST(DormandPrince, DenseOutputMatchesStepEnds) {
   Integrate<2>(Oscillator{}, 0.0, 3.0, y, o, observe);
 }
 
-// The batched and ranged forms of the interpolant are the single-time form, bit for bit, at every time of every
-// step (they exist for speed: the metric sampling of step_objective.h relies on the equality).
+// The batched and ranged forms of the interpolant are the single-time form, bit for bit, at every time of
+// every step (they exist for speed: the metric sampling of step_objective.h relies on the equality).
 TEST(DormandPrince, BatchedAndRangedInterpolantsEqualEvaluateToTheBit) {
   Options o;
   o.rtol = 1e-6;

@@ -1,5 +1,7 @@
 // Closed-loop invariants: hover is an equilibrium, runs are deterministic, sampling never changes the step
 // sequence, the hot path allocates nothing, and the D3 terminal events classify a flip.
+#include "qtune/sim/closed_loop.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,15 +10,13 @@
 #include <new>
 #include <vector>
 
+#include "../support/allocation_counter.h"
 #include "qtune/control/attitude_synthesis.h"
 #include "qtune/io/data.h"
-#include "qtune/sim/shipped_controllers.h"
-#include "qtune/sim/closed_loop.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/sim/plant_samples.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/sim/trajectory.h"
-
-#include "../support/allocation_counter.h"
 
 namespace qtune::sim {
 namespace {
@@ -123,8 +123,8 @@ class RecordingObserver final : public PlantSampleObserver {
   bool batches_;
 };
 
-// The samples handed to an observer are those a Trajectory records, bit for bit, times and every state it reads;
-// the step's samples come in batches, the step end with the last.
+// The samples handed to an observer are those a Trajectory records, bit for bit, times and every state it
+// reads; the step's samples come in batches, the step end with the last.
 TEST(ClosedLoop, PlantSamplesAreTheTrajectorysSamplesToTheBit) {
   const Loops l;
   const auto loop = l.Pid(Step());
@@ -138,7 +138,8 @@ TEST(ClosedLoop, PlantSamplesAreTheTrajectorysSamplesToTheBit) {
       const auto si = SimulatePlantSamples(loop, 10.0, Tight(), 1e-3, observer);
       EXPECT_EQ(si.stats.steps, info.stats.steps);
       EXPECT_EQ(si.stats.rhs_calls, info.stats.rhs_calls);
-      // At least one batch per step (the end rides with the last), at most kBatch interior points and the end each.
+      // At least one batch per step (the end rides with the last), at most kBatch interior points and the end
+      // each.
       EXPECT_GE(observer.batch_calls, info.stats.steps);
       EXPECT_LE(observer.max_batch, ode::DenseStep<decltype(loop)::kStates>::kBatch + 1);
       ASSERT_EQ(observer.times.size(), tr.size());

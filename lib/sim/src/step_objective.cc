@@ -165,16 +165,17 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
   };
   static bool IsStepChannel(int c) { return c != kChPhi && c != kChTheta; }
 
-  // Piece's work on a piece [t_, t] after the step, once the band has started: there lo = ta, a = va, and each
-  // channel's signal is its error e = reference - v (0 - v = -v for phi and theta, whose IAE and ITAE depend on
-  // |v| and on where v changes sign only, so the pieces are those of Piece to the bit). The six channels go
-  // in three pairs through two-lane vectors (each lane the operations of PieceAbs and LinearMoment in their
-  // order, so the same bits as one channel at a time); a piece in which some channel changes sign, which is
-  // rare, takes the split formulas of PieceAbs and PieceTimeAbs for that channel.
+  // Piece's work on a piece [t_, t] after the step, once the band has started: there lo = ta, a = va, and
+  // each channel's signal is its error e = reference - v (0 - v = -v for phi and theta, whose IAE and ITAE
+  // depend on |v| and on where v changes sign only, so the pieces are those of Piece to the bit). The six
+  // channels go in three pairs through two-lane vectors (each lane the operations of PieceAbs and
+  // LinearMoment in their order, so the same bits as one channel at a time); a piece in which some channel
+  // changes sign, which is rare, takes the split formulas of PieceAbs and PieceTimeAbs for that channel.
   void SteadyPiece(double tb, const double* x) {
     const double ta = t_;
     const double h = tb - ta, wa = ta - t0_, wb = tb - t0_;
-    const double rate = x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
+    const double rate =
+        x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
     rate_integral_ += PieceIntegral(h, rate_, rate);
     alignas(16) double v[6], eb[6], iae[6], itae[6];
     for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];
@@ -185,9 +186,9 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
       const Pair ebv = Load(reference_ + c) - Load(v + c);
       const Pair aa = Abs(ea), ab = Abs(ebv);
       Store(eb + c, ebv);
-      Store(iae + c, half_h * (aa + ab));                                       // PieceAbs, no sign change
+      Store(iae + c, half_h * (aa + ab));  // PieceAbs, no sign change
       Store(itae + c, hv * (wav * (2.0 * aa + ab) + wbv * (aa + 2.0 * ab)) / 6.0);  // LinearMoment
-      sign_change |= ((ea < 0.0) & (ebv > 0.0)) | ((ea > 0.0) & (ebv < 0.0));      // SignChange
+      sign_change |= ((ea < 0.0) & (ebv > 0.0)) | ((ea > 0.0) & (ebv < 0.0));       // SignChange
     }
     if (sign_change[0] | sign_change[1]) {
       for (int c = 0; c < 6; ++c) {

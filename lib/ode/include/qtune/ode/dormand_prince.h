@@ -162,7 +162,8 @@ class DenseStep {
     for (int m = 0; m < count; ++m) s[m] = (t[m] - t0_) / h_;
     for (int i = 0; i < 7; ++i) {
       const auto& b = DormandPrinceTableau::bi[i];
-      for (int m = 0; m < count; ++m) out.w[i][m] = h_ * s[m] * (b[0] + s[m] * (b[1] + s[m] * (b[2] + s[m] * b[3])));
+      for (int m = 0; m < count; ++m)
+        out.w[i][m] = h_ * s[m] * (b[0] + s[m] * (b[1] + s[m] * (b[2] + s[m] * b[3])));
     }
     return out;
   }

@@ -51,8 +51,9 @@ class CascadeLoop {
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
   // flatten: everything this calls is inlined into it (outer loop, inner law, saturation, plant). GCC 12 had
-  // stopped inlining the outer loop and the inner law once they took the loop's trigonometry, and the calls cost
-  // a third of the right-hand side (bench/README.md "part 4"); inlining changes no result (no contraction).
+  // stopped inlining the outer loop and the inner law once they took the loop's trigonometry, and the calls
+  // cost a third of the right-hand side (bench/README.md "part 4"); inlining changes no result (no
+  // contraction).
   [[gnu::flatten]] void Evaluate(double t, const State& y, State& dy, LoopOutputs* out) const {
     using model::PlantIndex;
     const model::ReferenceSample ref = reference_.At(t);

@@ -29,8 +29,9 @@ class PlantSampleObserver {
   // sample spacing the same equally spaced interior points.
   virtual void OnSample(double t, const double* plant12) = 0;
   // Several consecutive samples at once: t[m] and the 12 states plant12[12 m .. 12 m + 12), m < count. The
-  // simulation hands over the samples of a step this way (the interior points in batches, the step end with the
-  // last), so that an observer can work through them without a virtual call each. The default calls OnSample.
+  // simulation hands over the samples of a step this way (the interior points in batches, the step end with
+  // the last), so that an observer can work through them without a virtual call each. The default calls
+  // OnSample.
   virtual void OnSamples(const double* t, const double* plant12, int count) {
     for (int m = 0; m < count; ++m) OnSample(t[m], plant12 + 12 * m);
   }
@@ -64,7 +65,8 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
   double plant12[12] = {};
   constexpr int kBatch = ode::DenseStep<Loop::kStates>::kBatch;
   double times[kBatch + 1];
-  double values[kBatch + 1][12] = {};  // a batch of samples (states the observer does not read stay 0 or stale)
+  // A batch of samples; the states the observer does not read stay 0 or hold stale values.
+  double values[kBatch + 1][12] = {};
   // The maximal runs of read states inside the loop's plant block, interpolated at interior sample times.
   struct Run {
     int source, destination, count;
@@ -84,9 +86,8 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
   observer.OnSample(0.0, plant12);
   auto step_observer = [&](const ode::DenseStep<Loop::kStates>& step) {
     const double t0 = step.t_begin(), t1 = step.t_end();
-    const int pieces = max_spacing > 0.0 && t1 - t0 > max_spacing
-                           ? static_cast<int>(std::ceil((t1 - t0) / max_spacing))
-                           : 1;
+    const int pieces =
+        max_spacing > 0.0 && t1 - t0 > max_spacing ? static_cast<int>(std::ceil((t1 - t0) / max_spacing)) : 1;
     // The interior points j = 1 .. pieces - 1 in batches of at most kBatch, the step end with the last batch.
     int j0 = 1;
     do {
@@ -101,7 +102,8 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
       int count = n;
       if (j0 >= pieces) {
         times[count] = t1;
-        for (int i = 0; i < Block::kCount; ++i) values[count][Block::kDestination + i] = step.y_end()[Block::kSource + i];
+        for (int i = 0; i < Block::kCount; ++i)
+          values[count][Block::kDestination + i] = step.y_end()[Block::kSource + i];
         ++count;
       }
       observer.OnSamples(times, &values[0][0], count);
