@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <random>
+#include <thread>
 
 #include <cmath>
 #include <fstream>
@@ -110,6 +111,31 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
     } else {
       EXPECT_EQ(allocations, 0) << name;  // pid, smc, so3: no synthesis step
     }
+  }
+}
+
+// The workspace is the only scratch (no thread-local state): a workspace warmed on one thread evaluates on
+// another thread without allocating, for J and for an objective whose metrics are derived from a recorded
+// response (d2-rmse: the D2 tracking metrics, into the workspace trajectory's own buffers).
+TEST(TuningProblem, AWarmWorkspaceEvaluatesOnAnotherThreadWithoutAllocating) {
+  for (const char* objective : {"j", "d2-rmse"}) {
+    const auto problem = MakeTuningProblem("pid", objective);
+    const auto set = io::ResolveParameterSet("pid-pso");
+    const opt::Vector x = problem->GetBounds().Project(
+        Eigen::Map<const opt::Vector>(set.values.data(), static_cast<Eigen::Index>(set.values.size())));
+    const auto workspace = problem->MakeWorkspace();
+    const opt::Evaluation warm = problem->Evaluate(x, workspace.get());  // this thread
+    ASSERT_EQ(warm.status, opt::EvalStatus::kOk) << objective;
+    long allocations = -1;
+    opt::Evaluation e;
+    std::thread other([&] {
+      const long before = g_allocations.load();
+      e = problem->Evaluate(x, workspace.get());
+      allocations = g_allocations.load() - before;
+    });
+    other.join();
+    EXPECT_EQ(e.cost, warm.cost) << objective;
+    EXPECT_EQ(allocations, 0) << objective;
   }
 }
 

@@ -21,18 +21,28 @@ void RequireMetrics(const Scenario& scenario, MetricsKind kind, const char* what
 
 SignalView View(const Trajectory& tr, const std::vector<double>& v) { return {tr.t, v}; }
 
-// Per-sample derived signals, written into per-thread buffers that keep their capacity, so repeated evaluations
-// (an optimizer's hot path) do not allocate. Each caller uses its own slot; a slot's contents are valid until
-// the next Derive with the same slot on the same thread.
+// Per-sample derived signals, written into buffers that keep their capacity: the trajectory's own scratch
+// (Trajectory::derived) where the evaluation records into a trajectory, so that repeated evaluations (an
+// optimizer's hot path, a worker's workspace) do not allocate; a buffer set of the call for the functions that
+// read a caller's const trajectory. Each caller uses its own slot; a slot's contents are valid until the next
+// call with the same slot on the same buffers.
 enum DerivedSlot : int { kEffortRaw, kEffortNormalized, kSatRatio, kRateSq, kGamma, kTilt, kExcursion, kRateRp,
                          kEffortDiff, kSlotCount };
-const std::vector<double>& Derive(DerivedSlot slot, const Trajectory& tr, auto&& f) {
-  thread_local std::array<std::vector<double>, kSlotCount> pool;
-  std::vector<double>& out = pool[slot];
-  out.resize(tr.size());
-  for (std::size_t i = 0; i < tr.size(); ++i) out[i] = f(i);
-  return out;
-}
+class DerivedSignals {
+ public:
+  explicit DerivedSignals(std::vector<std::vector<double>>& buffers) : buffers_(buffers) {
+    if (buffers_.size() < kSlotCount) buffers_.resize(kSlotCount);
+  }
+  const std::vector<double>& operator()(DerivedSlot slot, const Trajectory& tr, auto&& f) {
+    std::vector<double>& out = buffers_[slot];
+    out.resize(tr.size());
+    for (std::size_t i = 0; i < tr.size(); ++i) out[i] = f(i);
+    return out;
+  }
+
+ private:
+  std::vector<std::vector<double>>& buffers_;
+};
 
 double TiltDeg(const Trajectory& tr, std::size_t i) {
   const double c = std::cos(tr.x[model::kPhi][i]) * std::cos(tr.x[model::kTheta][i]);
@@ -42,14 +52,15 @@ double TiltDeg(const Trajectory& tr, std::size_t i) {
 struct Effort {
   double raw = 0.0, normalized = 0.0;
 };
-Effort Efforts(const Trajectory& tr, const model::QuadrotorParams& plant, double a, double b) {
+Effort Efforts(DerivedSignals& derive, const Trajectory& tr, const model::QuadrotorParams& plant, double a,
+               double b) {
   const Eigen::Vector4d bounds = plant.InputBounds();
-  const auto& raw = Derive(kEffortRaw, tr, [&](std::size_t i) {
+  const auto& raw = derive(kEffortRaw, tr, [&](std::size_t i) {
     double s = 0.0;
     for (int k = 0; k < 4; ++k) s += tr.u[k][i] * tr.u[k][i];
     return s;
   });
-  const auto& normalized = Derive(kEffortNormalized, tr, [&](std::size_t i) {
+  const auto& normalized = derive(kEffortNormalized, tr, [&](std::size_t i) {
     double s = 0.0;
     for (int k = 0; k < 4; ++k) s += (tr.u[k][i] / bounds[k]) * (tr.u[k][i] / bounds[k]);
     return s;
@@ -57,9 +68,10 @@ Effort Efforts(const Trajectory& tr, const model::QuadrotorParams& plant, double
   return {Integral(View(tr, raw), a, b), Integral(View(tr, normalized), a, b)};
 }
 
-const std::vector<double>& SaturationRatio(const Trajectory& tr, const model::QuadrotorParams& plant) {
+const std::vector<double>& SaturationRatio(DerivedSignals& derive, const Trajectory& tr,
+                                           const model::QuadrotorParams& plant) {
   const Eigen::Vector4d bounds = plant.InputBounds();
-  return Derive(kSatRatio, tr, [&](std::size_t i) {
+  return derive(kSatRatio, tr, [&](std::size_t i) {
     // U1 is tested against its upper bound only (docs/model.md section 4).
     double r = tr.u[0][i] / bounds[0];
     for (int k = 1; k < 4; ++k) r = std::max(r, std::fabs(tr.u[k][i]) / bounds[k]);
@@ -67,31 +79,51 @@ const std::vector<double>& SaturationRatio(const Trajectory& tr, const model::Qu
   });
 }
 
+double SaturationPercentWith(DerivedSignals& derive, const Trajectory& tr, const model::QuadrotorParams& plant,
+                             double horizon, double level = 0.98) {
+  if (tr.size() < 2) return 0.0;
+  const auto& ratio = SaturationRatio(derive, tr, plant);
+  return 100.0 / horizon * TimeAtOrAbove(View(tr, ratio), level, tr.t.front(), tr.t.back());
+}
+
+StepEvaluation StepMetricsWith(DerivedSignals& derive, const Trajectory& tr, const model::QuadrotorParams& plant,
+                               const Scenario& scenario);
+
 }  // namespace
 
 double SaturationPercent(const Trajectory& tr, const model::QuadrotorParams& plant, double horizon, double level) {
-  if (tr.size() < 2) return 0.0;
-  const auto& ratio = SaturationRatio(tr, plant);
-  return 100.0 / horizon * TimeAtOrAbove(View(tr, ratio), level, tr.t.front(), tr.t.back());
+  std::vector<std::vector<double>> buffers;
+  DerivedSignals derive(buffers);
+  return SaturationPercentWith(derive, tr, plant, horizon, level);
 }
 
 StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const ParameterSet& params,
                             const Scenario& scenario, Trajectory* trajectory) {
   RequireMetrics(scenario, MetricsKind::kStep, "step");
-  // Without a caller's trajectory, a per-thread one is reused: it keeps its capacity, so repeated evaluations
-  // (an optimizer's hot path) stop allocating it: BM_ObjectiveEvaluation_Pid 18.9 ms -> 6.45 ms (bench/README.md).
-  thread_local Trajectory local;
-  Trajectory& tr = trajectory ? *trajectory : local;
+  // Without a caller's trajectory (a one-off evaluation) one of the call's own is recorded and dropped; an
+  // optimizer's hot path passes its worker's (problems/tuning.h), which keeps its capacity and its derived
+  // signals' buffers, so repeated evaluations do not allocate.
+  Trajectory own;
+  Trajectory& tr = trajectory ? *trajectory : own;
   tr.Clear();
   SynthesisInfo synthesis;
   const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &synthesis);
-  StepEvaluation out = StepMetricsOf(tr, plant, scenario);
+  DerivedSignals derive(tr.derived);
+  StepEvaluation out = StepMetricsWith(derive, tr, plant, scenario);
   out.synthesis = synthesis;
   if (sim) out.sim = *sim;
   return out;
 }
 
 StepEvaluation StepMetricsOf(const Trajectory& tr, const model::QuadrotorParams& plant, const Scenario& scenario) {
+  std::vector<std::vector<double>> buffers;
+  DerivedSignals derive(buffers);
+  return StepMetricsWith(derive, tr, plant, scenario);
+}
+
+namespace {
+StepEvaluation StepMetricsWith(DerivedSignals& derive, const Trajectory& tr, const model::QuadrotorParams& plant,
+                               const Scenario& scenario) {
   RequireMetrics(scenario, MetricsKind::kStep, "step");
   StepEvaluation out;
   const model::Reference& ref = scenario.reference;
@@ -118,28 +150,31 @@ StepEvaluation StepMetricsOf(const Trajectory& tr, const model::QuadrotorParams&
   out.attitude = Aggregate(std::span(out.channels).subspan(3, 3));
 
   const double a = tr.t.front(), b = tr.t.back();
-  const auto& rate_sq = Derive(kRateSq, tr, [&](std::size_t i) {
+  const auto& rate_sq = derive(kRateSq, tr, [&](std::size_t i) {
     return tr.x[model::kP][i] * tr.x[model::kP][i] + tr.x[model::kQ][i] * tr.x[model::kQ][i] +
            tr.x[model::kR][i] * tr.x[model::kR][i];
   });
   out.omega_rms = std::sqrt(Integral(View(tr, rate_sq), a, b) / scenario.horizon);
-  out.saturation_pct = SaturationPercent(tr, plant, scenario.horizon);
-  const Effort e = Efforts(tr, plant, a, b);
+  out.saturation_pct = SaturationPercentWith(derive, tr, plant, scenario.horizon);
+  const Effort e = Efforts(derive, tr, plant, a, b);
   out.effort = e.raw;
   out.effort_normalized = e.normalized;
   return out;
 }
+}  // namespace
 
 TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const ParameterSet& params,
                                     const Scenario& scenario, Trajectory* trajectory) {
   RequireMetrics(scenario, MetricsKind::kTracking, "tracking");
-  // Without a caller's trajectory, a per-thread one is reused: it keeps its capacity, so repeated evaluations
-  // (an optimizer's hot path) stop allocating it: BM_ObjectiveEvaluation_Pid 18.9 ms -> 6.45 ms (bench/README.md).
-  thread_local Trajectory local;
-  Trajectory& tr = trajectory ? *trajectory : local;
+  // Without a caller's trajectory (a one-off evaluation) one of the call's own is recorded and dropped; an
+  // optimizer's hot path passes its worker's (problems/tuning.h), which keeps its capacity and its derived
+  // signals' buffers, so repeated evaluations do not allocate.
+  Trajectory own;
+  Trajectory& tr = trajectory ? *trajectory : own;
   TrackingEvaluation out;
   tr.Clear();
   const auto sim = params.Of().SimulateCascade(plant, params.values, scenario, &tr, &out.synthesis);
+  DerivedSignals derive(tr.derived);
   if (sim) out.sim = *sim;
   // The D2 metrics need the run to cover the wind window; a run that failed earlier reports its status only.
   if (tr.size() < 2 || tr.t.back() < scenario.tracking.wind_off) {
@@ -150,7 +185,7 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const P
     return out;
   }
 
-  const auto& gamma = Derive(kGamma, tr, [&](std::size_t i) {
+  const auto& gamma = derive(kGamma, tr, [&](std::size_t i) {
     double s = 0.0;
     for (int k = 0; k < 3; ++k) {
       const double e = tr.ref[k][i] - tr.x[model::kX + k][i];
@@ -163,14 +198,14 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const P
     out.recovery_on_output_grid =
         TrackingRecoveryOnGrid(View(tr, gamma), scenario.tracking, scenario.solver.first_output_interval);
   }
-  const auto& tilt = Derive(kTilt, tr, [&](std::size_t i) { return TiltDeg(tr, i); });
+  const auto& tilt = derive(kTilt, tr, [&](std::size_t i) { return TiltDeg(tr, i); });
   const double a = tr.t.front(), b = tr.t.back();
   out.tilt_max_deg = MaxValue(View(tr, tilt), a, b);
   out.tilt_max_wind_deg = MaxValue(View(tr, tilt), scenario.tracking.wind_on, scenario.tracking.wind_off);
-  const Effort e = Efforts(tr, plant, a, b);
+  const Effort e = Efforts(derive, tr, plant, a, b);
   out.effort = e.raw;
   out.effort_normalized = e.normalized;
-  out.saturation_pct = SaturationPercent(tr, plant, scenario.horizon);
+  out.saturation_pct = SaturationPercentWith(derive, tr, plant, scenario.horizon);
   return out;
 }
 
@@ -199,16 +234,17 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
   const bool finite = info.status == ode::Status::kReachedEnd || info.status == ode::Status::kEvent;
   AzimuthMetrics m;
   if (tr->size() >= 2) {
-    const auto& excursion = Derive(kExcursion, *tr, [&](std::size_t i) {
+    DerivedSignals derive(tr->derived);
+    const auto& excursion = derive(kExcursion, *tr, [&](std::size_t i) {
       return std::max(std::fabs(tr->x[model::kPhi][i]), std::fabs(tr->x[model::kTheta][i])) * kRadToDeg;
     });
-    const auto& tilt = Derive(kTilt, *tr, [&](std::size_t i) { return TiltDeg(*tr, i); });
+    const auto& tilt = derive(kTilt, *tr, [&](std::size_t i) { return TiltDeg(*tr, i); });
     const auto& rate_rp =
-        Derive(kRateRp, *tr, [&](std::size_t i) { return std::hypot(tr->x[model::kP][i], tr->x[model::kQ][i]); });
-    const auto& effort = Derive(kEffortDiff, *tr, [&](std::size_t i) {
+        derive(kRateRp, *tr, [&](std::size_t i) { return std::hypot(tr->x[model::kP][i], tr->x[model::kQ][i]); });
+    const auto& effort = derive(kEffortDiff, *tr, [&](std::size_t i) {
       return tr->u[1][i] * tr->u[1][i] + tr->u[2][i] * tr->u[2][i] + tr->u[3][i] * tr->u[3][i];
     });
-    const auto& ratio = SaturationRatio(*tr, plant_);
+    const auto& ratio = SaturationRatio(derive, *tr, plant_);
     D3Signals sig{tr->t, excursion, tilt, rate_rp, tr->x[model::kP], tr->x[model::kQ], tr->x[model::kR], effort, ratio};
     m = Azimuth(sig, azimuth_deg, finite, scenario_.d3);
   } else {

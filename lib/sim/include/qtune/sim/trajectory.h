@@ -22,6 +22,11 @@ struct Trajectory {
   std::array<std::vector<double>, 4> u;    // applied inputs sat(U)
   std::array<std::vector<double>, 4> ref;  // r_d (3) [m], psi_d [rad]
   std::array<std::vector<double>, 3> eta_ref;  // inner-loop command [rad]
+  // Scratch of the metric walks, not part of the response: the per-sample signals they derive from it (tilt,
+  // effort, body-rate norms, ...). The evaluate functions that record into a trajectory derive into its own
+  // scratch, which keeps its capacity like the arrays above, so that a reused trajectory (a worker's workspace)
+  // gets its metrics without allocating after the first run. Clear() leaves it alone.
+  std::vector<std::vector<double>> derived;
 
   std::size_t size() const { return t.size(); }
   // Empties the arrays but keeps their capacity, so a reused trajectory stops allocating.
