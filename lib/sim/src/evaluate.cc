@@ -80,7 +80,7 @@ const std::vector<double>& SaturationRatio(DerivedSignals& derive, const Traject
 }
 
 double SaturationPercentWith(DerivedSignals& derive, const Trajectory& tr, const model::QuadrotorParams& plant,
-                             double horizon, double level = 0.98) {
+                             double horizon, double level = kSaturationLevel) {
   if (tr.size() < 2) return 0.0;
   const auto& ratio = SaturationRatio(derive, tr, plant);
   return 100.0 / horizon * TimeAtOrAbove(View(tr, ratio), level, tr.t.front(), tr.t.back());

@@ -94,7 +94,7 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     }
     double v[6];
     for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];
-    const double rate = x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
+    const double rate = RateSquared(x);
     if (samples_ == 0) {
       start_ = std::max(t0_, t);
       pre_step_ = t0_ > t;
@@ -106,8 +106,8 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     for (int c = 0; c < 6; ++c) v_[c] = v[c];
     rate_ = rate;
     ++samples_;
-    // From here every piece lies after the step and the band has started: SteadyPiece's case.
-    if (band_started_ && t_ >= start_ && t_ >= t0_) {
+    // From here every piece lies after the step (start_ >= t0_) and the band has started: SteadyPiece's case.
+    if (band_started_ && t_ >= start_) {
       steady_ = true;
       for (int c = 0; c < 6; ++c) e_[c] = reference_[c] - v_[c];
     }
@@ -164,6 +164,10 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     BandTracker band{0.0, 0.0};
   };
   static bool IsStepChannel(int c) { return c != kChPhi && c != kChTheta; }
+  // |omega_B|^2 of a sample, the integrand of the rate term.
+  static double RateSquared(const double* x) {
+    return x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
+  }
 
   // Piece's work on a piece [t_, t] after the step, once the band has started: there lo = ta, a = va, and
   // each channel's signal is its error e = reference - v (0 - v = -v for phi and theta, whose IAE and ITAE
@@ -174,8 +178,7 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
   void SteadyPiece(double tb, const double* x) {
     const double ta = t_;
     const double h = tb - ta, wa = ta - t0_, wb = tb - t0_;
-    const double rate =
-        x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
+    const double rate = RateSquared(x);
     rate_integral_ += PieceIntegral(h, rate_, rate);
     alignas(16) double v[6], eb[6], iae[6], itae[6];
     for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];

@@ -112,43 +112,22 @@ class DenseStep {
 
   // ode45's interpolant at t in [t_begin, t_begin + h]; 4th-order accurate, continuous across steps.
   void Evaluate(double t, Vec* y) const {
-    const Weights weights = WeightsAt(t);
-    const double* w = weights.w;
+    const double s = (t - t0_) / h_;
+    double w[7];
+    for (int i = 0; i < 7; ++i) w[i] = Weight(i, s);
     *y = y0_ + w[0] * k_[0] + w[2] * k_[2] + w[3] * k_[3] + w[4] * k_[4] + w[5] * k_[5] + w[6] * k_[6];
   }
   // Components first .. first + count - 1 of the same interpolant, into out[0 .. count): for an observer that
   // needs a few states of a larger system. Each component is computed with the operations of Evaluate in the
   // same order, so the values equal Evaluate's bit for bit.
   void EvaluateRange(double t, int first, int count, double* out) const {
-    EvaluateRange(WeightsAt(t), first, count, out);
-  }
-  // The interpolant's weights at t (y(t) = y_begin + sum_i w[i] k(i)), computed once for several ranges.
-  struct Weights {
-    double w[7];
-  };
-  Weights WeightsAt(double t) const {
-    const double s = (t - t0_) / h_;
-    Weights out;
-    for (int i = 0; i < 7; ++i) {
-      const auto& b = DormandPrinceTableau::bi[i];
-      out.w[i] = h_ * s * (b[0] + s * (b[1] + s * (b[2] + s * b[3])));
-    }
-    return out;
-  }
-  // EvaluateRange at the time of `weights`; the same values, bit for bit.
-  void EvaluateRange(const Weights& weights, int first, int count, double* out) const {
-    assert(first >= 0 && count >= 0 && first + count <= N);
-    const double* w = weights.w;
-    for (int c = first; c < first + count; ++c) {
-      out[c - first] = y0_[c] + w[0] * k_[0][c] + w[2] * k_[2][c] + w[3] * k_[3][c] + w[4] * k_[4][c] +
-                       w[5] * k_[5][c] + w[6] * k_[6][c];
-    }
+    EvaluateRange(WeightsAt(&t, 1), first, count, out, 1);
   }
 
   // The same at up to kBatch times at once. The interior samples of a long step are independent of each
   // other, so the loops run across the times, which the compiler vectorizes and the processor overlaps (one
   // time at a call is a chain of dependent divisions, multiplications and additions). Each time's weights and
-  // values are computed with the operations of WeightsAt and EvaluateRange in the same order: the same bits.
+  // values are computed with the operations of Evaluate in the same order: the same bits.
   static constexpr int kBatch = 8;
   struct WeightsBatch {
     int count;  // times in the batch, 0 < count <= kBatch
@@ -161,9 +140,7 @@ class DenseStep {
     double s[kBatch];
     for (int m = 0; m < count; ++m) s[m] = (t[m] - t0_) / h_;
     for (int i = 0; i < 7; ++i) {
-      const auto& b = DormandPrinceTableau::bi[i];
-      for (int m = 0; m < count; ++m)
-        out.w[i][m] = h_ * s[m] * (b[0] + s[m] * (b[1] + s[m] * (b[2] + s[m] * b[3])));
+      for (int m = 0; m < count; ++m) out.w[i][m] = Weight(i, s[m]);
     }
     return out;
   }
@@ -183,6 +160,12 @@ class DenseStep {
   }
 
  private:
+  // ntrp45's weight of stage i at s = (t - t_begin) / h: the one formula of every form above.
+  double Weight(int i, double s) const {
+    const auto& b = DormandPrinceTableau::bi[i];
+    return h_ * s * (b[0] + s * (b[1] + s * (b[2] + s * b[3])));
+  }
+
   double t0_, h_, t_end_;
   const Vec& y0_;
   const Vec& y_end_;

@@ -68,9 +68,11 @@ struct SweepEvaluation {
   D3Summary summary;
 };
 
-// Saturation duty rho_sat of Sec. 2.7.4 on the applied inputs of a trajectory, in percent of `horizon`.
+// Saturation duty rho_sat of Sec. 2.7.4 on the applied inputs of a trajectory, in percent of `horizon`: the
+// time in which some input is at or above `level` of its bound.
+inline constexpr double kSaturationLevel = 0.98;
 double SaturationPercent(const Trajectory& trajectory, const model::QuadrotorParams& plant, double horizon,
-                         double level = 0.98);
+                         double level = kSaturationLevel);
 
 // S1 / D1 (scenario.metrics == kStep). If `trajectory` is not null the samples are kept there.
 StepEvaluation EvaluateStep(const model::QuadrotorParams& plant, const ParameterSet& params,
