@@ -168,22 +168,26 @@ BENCHMARK(BM_S1Simulation20s_So3)->Unit(benchmark::kMillisecond);
 
 // The same integration with J's plant states interpolated at the 1 ms samples and handed, a step's batch at a
 // time, to an observer that does nothing with them: the cost of the sampling alone, between
-// BM_S1Simulation20s_Pid and the objective.
+// BM_S1Simulation20s_Pid and the objective. With no state read (BM_S1Simulation20sPlantSampleTimes_Pid) the
+// sample times are formed and handed over and nothing is interpolated: its difference to
+// BM_S1Simulation20s_Pid is the sampling's bookkeeping, to BM_S1Simulation20sPlantSamples_Pid the
+// interpolation of J's nine states.
 class NullObserver final : public sim::PlantSampleObserver {
  public:
-  sim::PlantStateMask StatesRead() const override {
-    return sim::kAllPlantStates &
-           ~sim::PlantStateMask((1u << model::kVx) | (1u << model::kVy) | (1u << model::kVz));
-  }
+  explicit NullObserver(sim::PlantStateMask read) : read_(read) {}
+  sim::PlantStateMask StatesRead() const override { return read_; }
   void OnSample(double t, const double* x) override { sum_ += t + x[0]; }
   void OnSamples(const double* t, const double* x, int count) override { sum_ += t[count - 1] + x[0]; }
   double sum_ = 0.0;
+
+ private:
+  sim::PlantStateMask read_;
 };
-void BM_S1Simulation20sPlantSamples_Pid(benchmark::State& state) {
+void RunPlantSamples(benchmark::State& state, sim::PlantStateMask read) {
   ode::Options o;
   o.rtol = 1e-8;
   o.atol = 1e-9;
-  NullObserver observer;
+  NullObserver observer(read);
   const auto loop = F().PidLoop();
   for (auto _ : state) {
     auto info = sim::SimulatePlantSamples(loop, 20.0, o, 1e-3, observer);
@@ -191,7 +195,13 @@ void BM_S1Simulation20sPlantSamples_Pid(benchmark::State& state) {
   }
   benchmark::DoNotOptimize(observer.sum_);
 }
+void BM_S1Simulation20sPlantSamples_Pid(benchmark::State& state) {
+  RunPlantSamples(state, sim::kAllPlantStates & ~sim::PlantStateMask((1u << model::kVx) | (1u << model::kVy) |
+                                                                     (1u << model::kVz)));
+}
+void BM_S1Simulation20sPlantSampleTimes_Pid(benchmark::State& state) { RunPlantSamples(state, 0); }
 BENCHMARK(BM_S1Simulation20sPlantSamples_Pid)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_S1Simulation20sPlantSampleTimes_Pid)->Unit(benchmark::kMillisecond);
 // The same with the metric samples recorded (1 ms spacing), into a reused trajectory.
 void BM_S1Simulation20sSampled_Pid(benchmark::State& state) { RunS1(state, F().PidLoop(), true); }
 void BM_S1Simulation20sSampled_Smc(benchmark::State& state) { RunS1(state, F().SmcLoop(), true); }

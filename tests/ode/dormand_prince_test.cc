@@ -113,11 +113,11 @@ TEST(DormandPrince, BatchedAndRangedInterpolantsEqualEvaluateToTheBit) {
     for (int n = 1; n <= kBatch; ++n) {
       double t[kBatch];
       for (int m = 0; m < n; ++m) t[m] = step.t_begin() + (step.t_end() - step.t_begin()) * (m + 1) / (n + 1);
-      const auto weights = step.WeightsAt(t, n);
+      const auto times = step.At(t, n);
       double batch[kBatch][2];
-      step.EvaluateRange(weights, 0, 2, &batch[0][0], 2);
+      step.EvaluateRange(times, 0, 2, &batch[0][0], 2);
       double second_only[kBatch];
-      step.EvaluateRange(weights, 1, 1, second_only, 1);
+      step.EvaluateRange(times, 1, 1, second_only, 1);
       for (int m = 0; m < n; ++m) {
         Vec2 single;
         step.Evaluate(t[m], &single);
@@ -133,6 +133,49 @@ TEST(DormandPrince, BatchedAndRangedInterpolantsEqualEvaluateToTheBit) {
   };
   Integrate<2>(Oscillator{}, 0.0, 3.0, y, o, observe);
   EXPECT_GT(steps, 10);
+}
+
+// The interpolant is evaluated in Hairer's form from the step's end values and slopes; it must be ode45's
+// ntrp45, y0 + h sum_i k_i (bi_i1 s + bi_i2 s^2 + bi_i3 s^3 + bi_i4 s^4), computed here independently from
+// the stages alone, to rounding: at every step, and at the step an event cut short (whose interpolant is the
+// full step's, not one through the event state).
+TEST(DormandPrince, InterpolantIsOde45sNtrp45ToRounding) {
+  using T = DormandPrinceTableau;
+  auto ntrp45 = [](const DenseStep<2>& step, double h, double t) {
+    const double s = (t - step.t_begin()) / h;
+    Vec2 y = step.y_begin();
+    for (int i = 0; i < 7; ++i) {
+      const auto& b = T::bi[i];
+      y += h * (b[0] * s + b[1] * s * s + b[2] * s * s * s + b[3] * s * s * s * s) * step.k(i);
+    }
+    return y;
+  };
+  for (const bool with_event : {false, true}) {
+    Options o;
+    o.rtol = 1e-6;
+    o.atol = 1e-9;
+    Vec2 y(1.0, 0.0);
+    int steps = 0;
+    bool cut = false;
+    double worst = 0.0;
+    auto observe = [&](const DenseStep<2>& step) {
+      ++steps;
+      const double h = step.h();
+      cut = cut || step.t_end() < step.t_begin() + h;
+      for (double share : {0.0, 0.1, 0.37, 0.5, 0.81, 1.0}) {
+        const double t = step.t_begin() + share * (step.t_end() - step.t_begin());
+        Vec2 hairer;
+        step.Evaluate(t, &hairer);
+        worst = std::max(worst, (hairer - ntrp45(step, h, t)).cwiseAbs().maxCoeff());
+      }
+    };
+    const Result r = with_event ? Integrate<2>(Oscillator{}, 0.0, 10.0, y, o, observe, CosineCrossing{})
+                                : Integrate<2>(Oscillator{}, 0.0, 10.0, y, o, observe);
+    EXPECT_EQ(r.status, with_event ? Status::kEvent : Status::kReachedEnd);
+    EXPECT_GT(steps, 10);
+    EXPECT_EQ(cut, with_event);
+    EXPECT_LT(worst, 1e-15) << (with_event ? "with" : "without") << " the event";
+  }
 }
 
 TEST(DormandPrince, ToleranceControlsTheError) {

@@ -84,12 +84,12 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
   void OnSamples(const double* t, const double* x, int count) override {
     int m = 0;
     for (; m < count && !steady_; ++m) OnSample(t[m], x + 12 * m);
-    for (; m < count; ++m) SteadyPiece(t[m], x + 12 * m);
+    if (m < count) SteadyPieces(t + m, x + 12 * m, count - m);
   }
 
   void OnSample(double t, const double* x) override {
     if (steady_) {
-      SteadyPiece(t, x);
+      SteadyPieces(&t, x, 1);
       return;
     }
     double v[6];
@@ -106,7 +106,7 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     for (int c = 0; c < 6; ++c) v_[c] = v[c];
     rate_ = rate;
     ++samples_;
-    // From here every piece lies after the step (start_ >= t0_) and the band has started: SteadyPiece's case.
+    // From here every piece lies after the step (start_ >= t0_) and the band has started: SteadyPieces' case.
     if (band_started_ && t_ >= start_) {
       steady_ = true;
       for (int c = 0; c < 6; ++c) e_[c] = reference_[c] - v_[c];
@@ -169,51 +169,70 @@ class StepObjectiveAccumulator final : public PlantSampleObserver {
     return x[model::kP] * x[model::kP] + x[model::kQ] * x[model::kQ] + x[model::kR] * x[model::kR];
   }
 
-  // Piece's work on a piece [t_, t] after the step, once the band has started: there lo = ta, a = va, and
-  // each channel's signal is its error e = reference - v (0 - v = -v for phi and theta, whose IAE and ITAE
-  // depend on |v| and on where v changes sign only, so the pieces are those of Piece to the bit). The six
-  // channels go in three pairs through two-lane vectors (each lane the operations of PieceAbs and
-  // LinearMoment in their order, so the same bits as one channel at a time); a piece in which some channel
-  // changes sign, which is rare, takes the split formulas of PieceAbs and PieceTimeAbs for that channel.
-  void SteadyPiece(double tb, const double* x) {
-    const double ta = t_;
-    const double h = tb - ta, wa = ta - t0_, wb = tb - t0_;
-    const double rate = RateSquared(x);
-    rate_integral_ += PieceIntegral(h, rate_, rate);
-    alignas(16) double v[6], eb[6], iae[6], itae[6];
-    for (int c = 0; c < 6; ++c) v[c] = x[kChannelState[c]];
-    const Pair half_h = Broadcast(0.5 * h), hv = Broadcast(h), wav = Broadcast(wa), wbv = Broadcast(wb);
-    PairMask sign_change = {0, 0};
-    for (int c = 0; c < 6; c += 2) {
-      const Pair ea = Load(e_ + c);
-      const Pair ebv = Load(reference_ + c) - Load(v + c);
-      const Pair aa = Abs(ea), ab = Abs(ebv);
-      Store(eb + c, ebv);
-      Store(iae + c, half_h * (aa + ab));  // PieceAbs, no sign change
-      Store(itae + c, hv * (wav * (2.0 * aa + ab) + wbv * (aa + 2.0 * ab)) / 6.0);  // LinearMoment
-      sign_change |= ((ea < 0.0) & (ebv > 0.0)) | ((ea > 0.0) & (ebv < 0.0));       // SignChange
-    }
-    if (sign_change[0] | sign_change[1]) {
-      for (int c = 0; c < 6; ++c) {
-        if (!SignChange(e_[c], eb[c])) continue;
-        iae[c] = PieceAbs(h, e_[c], eb[c]);
-        itae[c] = PieceTimeAbs(ta, e_[c], tb, eb[c], t0_);
+  // Piece's work on the pieces ending at t[0 .. count) after the step, once the band has started: there
+  // lo = ta, a = va, and each channel's signal is its error e = reference - v (0 - v = -v for phi and
+  // theta, whose IAE and ITAE depend on |v| and on where v changes sign only, so the pieces are those of
+  // Piece to the bit). The six channels go in three pairs through two-lane vectors (each lane the operations
+  // of PieceAbs and LinearMoment in their order, so the same bits as one channel at a time); a piece in which
+  // some channel changes sign takes the split formulas of PieceAbs and PieceTimeAbs for that channel. That is
+  // rare but for psi under the state-feedback laws, whose error hovers about zero once settled (a tenth of
+  // LQR's pieces, a quarter of H-infinity's: 6 and 3.5 % of their J; computing the split in the vectors every
+  // time instead was slower for every family).
+  void SteadyPieces(const double* t, const double* x, int count) {
+    // The running state in locals (registers) for the whole batch: the members are written back once.
+    double ta = t_, rate_a = rate_, rate_integral = rate_integral_;
+    Pair ea[3] = {Load(e_), Load(e_ + 2), Load(e_ + 4)};
+    Pair iae_sum[3] = {Load(iae_.data()), Load(iae_.data() + 2), Load(iae_.data() + 4)};
+    Pair itae_sum[3] = {Load(itae_.data()), Load(itae_.data() + 2), Load(itae_.data() + 4)};
+    const Pair reference[3] = {Load(reference_), Load(reference_ + 2), Load(reference_ + 4)};
+    for (int m = 0; m < count; ++m) {
+      const double tb = t[m];
+      const double* xb = x + 12 * m;
+      const double h = tb - ta, wa = ta - t0_, wb = tb - t0_;
+      const double rate = RateSquared(xb);
+      rate_integral += PieceIntegral(h, rate_a, rate);
+      const Pair half_h = Broadcast(0.5 * h), hv = Broadcast(h), wav = Broadcast(wa), wbv = Broadcast(wb);
+      Pair eb[3], iae[3], itae[3];
+      PairMask sign_change = {0, 0};
+      for (int p = 0; p < 3; ++p) {
+        const Pair v = {xb[kChannelState[2 * p]], xb[kChannelState[2 * p + 1]]};
+        eb[p] = reference[p] - v;
+        const Pair aa = Abs(ea[p]), ab = Abs(eb[p]);
+        iae[p] = half_h * (aa + ab);                                              // PieceAbs, no sign change
+        itae[p] = hv * (wav * (2.0 * aa + ab) + wbv * (aa + 2.0 * ab)) / 6.0;  // LinearMoment
+        sign_change |= ((ea[p] < 0.0) & (eb[p] > 0.0)) | ((ea[p] > 0.0) & (eb[p] < 0.0));  // SignChange
       }
+      if (sign_change[0] | sign_change[1]) [[unlikely]] {
+        for (int c = 0; c < 6; ++c) {
+          const double a = ea[c / 2][c % 2], b = eb[c / 2][c % 2];
+          if (!SignChange(a, b)) continue;
+          iae[c / 2][c % 2] = PieceAbs(h, a, b);
+          itae[c / 2][c % 2] = PieceTimeAbs(ta, a, tb, b, t0_);
+        }
+      }
+      for (int p = 0; p < 3; ++p) {
+        iae_sum[p] += iae[p];
+        itae_sum[p] += itae[p];
+      }
+      for (int j = 0; j < 4; ++j) {
+        const int c = kStepReferenceChannels[j];
+        Step& s = step_[j];
+        UpdateMax(s.peak, s.sgn * (xb[kChannelState[c]] - s.y_final));
+        s.band.Piece(ta, ea[c / 2][c % 2], tb, eb[c / 2][c % 2]);
+      }
+      ta = tb;
+      rate_a = rate;
+      for (int p = 0; p < 3; ++p) ea[p] = eb[p];
     }
-    for (int c = 0; c < 6; c += 2) {
-      Store(iae_.data() + c, Load(iae_.data() + c) + Load(iae + c));
-      Store(itae_.data() + c, Load(itae_.data() + c) + Load(itae + c));
+    t_ = ta;
+    rate_ = rate_a;
+    rate_integral_ = rate_integral;
+    for (int p = 0; p < 3; ++p) {
+      Store(e_ + 2 * p, ea[p]);
+      Store(iae_.data() + 2 * p, iae_sum[p]);
+      Store(itae_.data() + 2 * p, itae_sum[p]);
     }
-    for (int j = 0; j < 4; ++j) {
-      const int c = kStepReferenceChannels[j];
-      Step& s = step_[j];
-      UpdateMax(s.peak, s.sgn * (v[c] - s.y_final));
-      s.band.Piece(ta, e_[c], tb, eb[c]);
-    }
-    t_ = tb;
-    for (int c = 0; c < 6; ++c) e_[c] = eb[c];
-    rate_ = rate;
-    ++samples_;
+    samples_ += count;
   }
   static int StepIndex(int c) { return c == kChPsi ? 3 : c; }
 

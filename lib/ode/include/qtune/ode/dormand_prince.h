@@ -10,7 +10,8 @@
 //  - maximum step: 0.1 |tf - t0| unless set; a step within 10 % of the end is stretched to land on tf;
 //  - minimum step 16 eps(t): a rejection at that size is a step-size underflow;
 //  - FSAL: the last stage of an accepted step is the first of the next (6 right-hand-side calls per attempt);
-//  - dense output: ode45's quartic interpolant (ntrp45);
+//  - dense output: ode45's quartic interpolant (ntrp45), evaluated in Hairer's form (DenseStep): the same
+//    polynomial, so the same values to rounding;
 //  - terminal events: g_i(t, y) crossing from < 0 to >= 0 between two step ends stops the integration at the
 //    crossing, located on the dense output (Illinois regula falsi) to 128 eps(t).
 // A reimplementation rather than Boost.Odeint: odeint's controlled_runge_kutta uses a different error norm
@@ -99,75 +100,78 @@ template <int N>
 class DenseStep {
  public:
   using Vec = Eigen::Matrix<double, N, 1>;
-  DenseStep(double t0, double h, double t_end, const Vec& y0, const Vec& y_end, const std::array<Vec, 7>& k)
-      : t0_(t0), h_(h), t_end_(t_end), y0_(y0), y_end_(y_end), k_(k) {}
+  // y_full: the state at t0 + h (the step's own end); y_end: the state at t_end (= y_full unless an event cut
+  // the step short, then the interpolant there).
+  DenseStep(double t0, double h, double t_end, const Vec& y0, const Vec& y_full, const Vec& y_end,
+            const std::array<Vec, 7>& k)
+      : t0_(t0), h_(h), t_end_(t_end), y0_(y0), y_full_(y_full), y_end_(y_end), k_(k) {}
 
   double t_begin() const { return t0_; }
   // End of the step: t0 + h, or the event time when a terminal event cut the step short.
   double t_end() const { return t_end_; }
+  // The step's length h, whose interpolant this is (t_end() - t_begin() unless an event cut the step).
+  double h() const { return h_; }
   const Vec& y_begin() const { return y0_; }
   const Vec& y_end() const { return y_end_; }
   // Stage derivatives: k(0) = f(t_begin, y_begin); k(6) = f(t0 + h, y(t0 + h)).
   const Vec& k(int i) const { return k_[i]; }
 
   // ode45's interpolant at t in [t_begin, t_begin + h]; 4th-order accurate, continuous across steps.
-  void Evaluate(double t, Vec* y) const {
-    const double s = (t - t0_) / h_;
-    double w[7];
-    for (int i = 0; i < 7; ++i) w[i] = Weight(i, s);
-    *y = y0_ + w[0] * k_[0] + w[2] * k_[2] + w[3] * k_[3] + w[4] * k_[4] + w[5] * k_[5] + w[6] * k_[6];
-  }
+  void Evaluate(double t, Vec* y) const { EvaluateRange(At(&t, 1), 0, N, y->data(), N); }
   // Components first .. first + count - 1 of the same interpolant, into out[0 .. count): for an observer that
-  // needs a few states of a larger system. Each component is computed with the operations of Evaluate in the
-  // same order, so the values equal Evaluate's bit for bit.
+  // needs a few states of a larger system.
   void EvaluateRange(double t, int first, int count, double* out) const {
-    EvaluateRange(WeightsAt(&t, 1), first, count, out, 1);
+    EvaluateRange(At(&t, 1), first, count, out, count);
   }
 
-  // The same at up to kBatch times at once. The interior samples of a long step are independent of each
-  // other, so the loops run across the times, which the compiler vectorizes and the processor overlaps (one
-  // time at a call is a chain of dependent divisions, multiplications and additions). Each time's weights and
-  // values are computed with the operations of Evaluate in the same order: the same bits.
+  // The same at up to kBatch times at once: each component's polynomial is formed once for the batch, and
+  // the loops run across the times (independent of each other), which the compiler vectorizes. Every form
+  // computes a value with the same operations in the same order: the same bits as Evaluate.
   static constexpr int kBatch = 8;
-  struct WeightsBatch {
-    int count;  // times in the batch, 0 < count <= kBatch
-    double w[7][kBatch];
+  struct Times {
+    int count;            // times in the batch, 0 < count <= kBatch
+    double s[kBatch];     // (t - t_begin) / h
+    double s1[kBatch];    // 1 - s
   };
-  WeightsBatch WeightsAt(const double* t, int count) const {
+  Times At(const double* t, int count) const {
     assert(count > 0 && count <= kBatch);
-    WeightsBatch out;
+    Times out;
     out.count = count;
-    double s[kBatch];
-    for (int m = 0; m < count; ++m) s[m] = (t[m] - t0_) / h_;
-    for (int i = 0; i < 7; ++i) {
-      for (int m = 0; m < count; ++m) out.w[i][m] = Weight(i, s[m]);
+    for (int m = 0; m < count; ++m) {
+      out.s[m] = (t[m] - t0_) / h_;
+      out.s1[m] = 1.0 - out.s[m];
     }
     return out;
   }
   // Components first .. first + count - 1 at the batch's times: out[m * stride + (c - first)] is component c
   // at time m.
-  void EvaluateRange(const WeightsBatch& weights, int first, int count, double* out, int stride) const {
+  void EvaluateRange(const Times& times, int first, int count, double* out, int stride) const {
     assert(first >= 0 && count >= 0 && first + count <= N);
-    const auto& w = weights.w;
+    const double* s = times.s;
+    const double* s1 = times.s1;
     for (int c = first; c < first + count; ++c) {
-      const double y0 = y0_[c], k0 = k_[0][c], k2 = k_[2][c], k3 = k_[3][c], k4 = k_[4][c], k5 = k_[5][c],
-                   k6 = k_[6][c];
-      for (int m = 0; m < weights.count; ++m) {
-        out[m * stride + (c - first)] =
-            y0 + w[0][m] * k0 + w[2][m] * k2 + w[3][m] * k3 + w[4][m] * k4 + w[5][m] * k5 + w[6][m] * k6;
-      }
+      // ntrp45 in Hairer's form (the contd5 of DOPRI5, with ntrp45's own quartic coefficient; the same
+      // polynomial as ode45's y + h sum_i k_i (bi_i1 s + bi_i2 s^2 + bi_i3 s^3 + bi_i4 s^4), checked
+      // exactly in rational arithmetic):
+      // y(s) = y0 + s (r1 + (1 - s) (r2 + s (r3 + (1 - s) r4))), where r1 = y(t0 + h) - y0, r2 = h k0 - r1,
+      // r3 = r1 - h k6 - r2 (the end values and slopes) and r4 = h sum_i bi_i4 k_i. Four multiplications and
+      // four additions per time instead of ntrp45's seven weights and six products.
+      using T = DormandPrinceTableau;
+      const double y0 = y0_[c];
+      const double r1 = y_full_[c] - y0;
+      const double r2 = h_ * k_[0][c] - r1;
+      const double r3 = (r1 - h_ * k_[6][c]) - r2;
+      const double r4 = h_ * (T::bi[0][3] * k_[0][c] + T::bi[2][3] * k_[2][c] + T::bi[3][3] * k_[3][c] +
+                              T::bi[4][3] * k_[4][c] + T::bi[5][3] * k_[5][c] + T::bi[6][3] * k_[6][c]);
+      for (int m = 0; m < times.count; ++m)
+        out[m * stride + (c - first)] = y0 + s[m] * (r1 + s1[m] * (r2 + s[m] * (r3 + s1[m] * r4)));
     }
   }
 
  private:
-  // ntrp45's weight of stage i at s = (t - t_begin) / h: the one formula of every form above.
-  double Weight(int i, double s) const {
-    const auto& b = DormandPrinceTableau::bi[i];
-    return h_ * s * (b[0] + s * (b[1] + s * (b[2] + s * b[3])));
-  }
-
   double t0_, h_, t_end_;
   const Vec& y0_;
+  const Vec& y_full_;
   const Vec& y_end_;
   const std::array<Vec, 7>& k_;
 };
@@ -323,7 +327,7 @@ Result Integrate(System&& f, double t0, double tf, Eigen::Matrix<double, N, 1>& 
     int fired = -1;
     if constexpr (Events::kCount > 0) {
       events(t_new, y_new, g_new);
-      DenseStep<N> probe(t, h, t_new, y, y_new, k);
+      DenseStep<N> probe(t, h, t_new, y, y_new, y_new, k);
       for (int i = 0; i < Events::kCount; ++i) {
         if (!(g_old[i] < 0.0 && g_new[i] >= 0.0)) continue;
         // Illinois regula falsi on the interpolant for the earliest crossing among the events.
@@ -357,7 +361,7 @@ Result Integrate(System&& f, double t0, double tf, Eigen::Matrix<double, N, 1>& 
       if (fired >= 0) {
         probe.Evaluate(t_end, &y_stage);
         if (t_end >= t_new) y_stage = y_new;
-        Observe(observe, DenseStep<N>(t, h, t_end, y, y_stage, k));  // the run ends here either way
+        Observe(observe, DenseStep<N>(t, h, t_end, y, y_new, y_stage, k));  // the run ends here either way
         y = y_stage;
         result.status = Status::kEvent;
         result.event = fired;
@@ -367,7 +371,7 @@ Result Integrate(System&& f, double t0, double tf, Eigen::Matrix<double, N, 1>& 
       for (int i = 0; i < Events::kCount; ++i) g_old[i] = g_new[i];
     }
 
-    if (!Observe(observe, DenseStep<N>(t, h, t_new, y, y_new, k))) {
+    if (!Observe(observe, DenseStep<N>(t, h, t_new, y, y_new, y_new, k))) {
       y = y_new;
       result.t = t_new;
       result.status = Status::kStopped;

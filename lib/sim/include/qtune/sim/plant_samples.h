@@ -94,9 +94,9 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
       const int n = std::min(kBatch, pieces - j0);
       if (n > 0) {
         for (int m = 0; m < n; ++m) times[m] = t0 + (t1 - t0) * (j0 + m) / pieces;
-        const auto weights = step.WeightsAt(times, n);
+        const auto at = step.At(times, n);
         for (int r = 0; r < run_count; ++r)
-          step.EvaluateRange(weights, runs[r].source, runs[r].count, &values[0][runs[r].destination], 12);
+          step.EvaluateRange(at, runs[r].source, runs[r].count, &values[0][runs[r].destination], 12);
         j0 += n;
       }
       int count = n;

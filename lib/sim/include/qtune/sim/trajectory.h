@@ -4,6 +4,7 @@
 // the step sizes (docs/model.md section 4: integrals accurate well below the printed digits).
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstddef>
@@ -103,11 +104,16 @@ SimulationInfo Simulate(const Loop& loop, double horizon, const ode::Options& op
     const double t0 = step.t_begin(), t1 = step.t_end();
     if (max_spacing > 0.0 && t1 - t0 > max_spacing) {
       const int pieces = static_cast<int>(std::ceil((t1 - t0) / max_spacing));
-      State yi;
-      for (int j = 1; j < pieces; ++j) {
-        const double ti = t0 + (t1 - t0) * j / pieces;
-        step.Evaluate(ti, &yi);
-        record(ti, yi);
+      // The interior points in batches (the interpolant's polynomials formed once per batch): the values are
+      // Evaluate's, bit for bit.
+      constexpr int kBatch = ode::DenseStep<Loop::kStates>::kBatch;
+      double times[kBatch];
+      double values[kBatch][Loop::kStates];
+      for (int j0 = 1; j0 < pieces; j0 += kBatch) {
+        const int n = std::min(kBatch, pieces - j0);
+        for (int m = 0; m < n; ++m) times[m] = t0 + (t1 - t0) * (j0 + m) / pieces;
+        step.EvaluateRange(step.At(times, n), 0, Loop::kStates, &values[0][0], Loop::kStates);
+        for (int m = 0; m < n; ++m) record(times[m], Eigen::Map<const State>(values[m]));
       }
     }
     record(t1, step.y_end());
