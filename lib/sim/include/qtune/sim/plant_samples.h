@@ -86,14 +86,13 @@ SimulationInfo SimulatePlantSamples(const Loop& loop, double horizon, const ode:
   observer.OnSample(0.0, plant12);
   auto step_observer = [&](const ode::DenseStep<Loop::kStates>& step) {
     const double t0 = step.t_begin(), t1 = step.t_end();
-    const int pieces =
-        max_spacing > 0.0 && t1 - t0 > max_spacing ? static_cast<int>(std::ceil((t1 - t0) / max_spacing)) : 1;
+    const int pieces = SamplePieces(t0, t1, max_spacing);
     // The interior points j = 1 .. pieces - 1 in batches of at most kBatch, the step end with the last batch.
     int j0 = 1;
     do {
       const int n = std::min(kBatch, pieces - j0);
       if (n > 0) {
-        for (int m = 0; m < n; ++m) times[m] = t0 + (t1 - t0) * (j0 + m) / pieces;
+        for (int m = 0; m < n; ++m) times[m] = SampleTime(t0, t1, j0 + m, pieces);
         const auto at = step.At(times, n);
         for (int r = 0; r < run_count; ++r)
           step.EvaluateRange(at, runs[r].source, runs[r].count, &values[0][runs[r].destination], 12);

@@ -76,6 +76,16 @@ struct SimulationInfo {
   double t_end = 0.0;  // time reached
 };
 
+// The metric samples of an accepted step [t0, t1]: the step is cut into SamplePieces equal pieces of at most
+// max_spacing (1, the end alone, when it is no longer or max_spacing <= 0), and the interior sample j of them
+// (0 < j < pieces) is at SampleTime. Simulate and SimulatePlantSamples (plant_samples.h) both sample with
+// these, so their samples are at the same times, bit for bit.
+inline int SamplePieces(double t0, double t1, double max_spacing) {
+  if (!(max_spacing > 0.0 && t1 - t0 > max_spacing)) return 1;
+  return static_cast<int>(std::ceil((t1 - t0) / max_spacing));
+}
+inline double SampleTime(double t0, double t1, int j, int pieces) { return t0 + (t1 - t0) * j / pieces; }
+
 // Integrates the loop from its zero initial state over [0, horizon] and, if `trajectory` is not null, records
 // samples into it (cleared first). The system is integrated exactly as without sampling: samples are read from
 // the dense output and never change the step sequence.
@@ -102,19 +112,17 @@ SimulationInfo Simulate(const Loop& loop, double horizon, const ode::Options& op
   auto observer = [&](const ode::DenseStep<Loop::kStates>& step) {
     if (!trajectory) return;
     const double t0 = step.t_begin(), t1 = step.t_end();
-    if (max_spacing > 0.0 && t1 - t0 > max_spacing) {
-      const int pieces = static_cast<int>(std::ceil((t1 - t0) / max_spacing));
-      // The interior points in batches (the interpolant's polynomials formed once per batch): the values are
-      // Evaluate's, bit for bit.
-      constexpr int kBatch = ode::DenseStep<Loop::kStates>::kBatch;
-      double times[kBatch];
-      double values[kBatch][Loop::kStates];
-      for (int j0 = 1; j0 < pieces; j0 += kBatch) {
-        const int n = std::min(kBatch, pieces - j0);
-        for (int m = 0; m < n; ++m) times[m] = t0 + (t1 - t0) * (j0 + m) / pieces;
-        step.EvaluateRange(step.At(times, n), 0, Loop::kStates, &values[0][0], Loop::kStates);
-        for (int m = 0; m < n; ++m) record(times[m], Eigen::Map<const State>(values[m]));
-      }
+    // The interior points in batches (the interpolant's polynomials formed once per batch): the values are
+    // Evaluate's, bit for bit.
+    const int pieces = SamplePieces(t0, t1, max_spacing);
+    constexpr int kBatch = ode::DenseStep<Loop::kStates>::kBatch;
+    double times[kBatch];
+    double values[kBatch][Loop::kStates];
+    for (int j0 = 1; j0 < pieces; j0 += kBatch) {
+      const int n = std::min(kBatch, pieces - j0);
+      for (int m = 0; m < n; ++m) times[m] = SampleTime(t0, t1, j0 + m, pieces);
+      step.EvaluateRange(step.At(times, n), 0, Loop::kStates, &values[0][0], Loop::kStates);
+      for (int m = 0; m < n; ++m) record(times[m], Eigen::Map<const State>(values[m]));
     }
     record(t1, step.y_end());
   };
