@@ -72,12 +72,21 @@ std::vector<TraceRow> ReadTrace(const std::string& path, const std::vector<std::
   while (std::getline(in, line)) {
     const auto f = SplitCsv(line);
     if (f.size() != header.size()) throw InvalidInput(path + ": malformed row " + line);
+    auto number = [&](const std::string& field) {
+      char* end = nullptr;
+      const double v = std::strtod(field.c_str(), &end);
+      if (field.empty() || *end != '\0' || !std::isfinite(v))
+        throw InvalidInput(path + ": '" + field + "' is not a finite number, in row " + line);
+      return v;
+    };
     TraceRow r;
-    r.index = std::stol(f[0]);
-    r.cost = std::stod(f[1]);
+    const double index = number(f[0]);
+    if (index < 0.0 || index != std::floor(index)) throw InvalidInput(path + ": bad index in row " + line);
+    r.index = static_cast<long>(index);
+    r.cost = number(f[1]);
     r.status = f[2];
     r.x.resize(static_cast<int>(names.size()));
-    for (std::size_t i = 0; i < names.size(); ++i) r.x[static_cast<int>(i)] = std::stod(f[first + i]);
+    for (std::size_t i = 0; i < names.size(); ++i) r.x[static_cast<int>(i)] = number(f[first + i]);
     rows.push_back(std::move(r));
   }
   return rows;
@@ -189,8 +198,14 @@ int Run(int argc, char** argv) {
     return 2;
   }
   const auto problem = problems::MakeTuningProblem(argv[1]);
-  const int swarm = argc > 3 ? std::atoi(argv[3]) : 30;
-  if (swarm <= 0) throw InvalidInput(std::string("swarm: must be a positive integer, got ") + argv[3]);
+  int swarm = 30;
+  if (argc > 3) {
+    char* end = nullptr;
+    const long value = std::strtol(argv[3], &end, 10);
+    if (end == argv[3] || *end != '\0' || value <= 0 || value > 1000000)
+      throw InvalidInput(std::string("swarm: must be an integer in [1, 1000000], got '") + argv[3] + "'");
+    swarm = static_cast<int>(value);
+  }
   const auto rows = ReadTrace(argv[2], problem->ParameterNames());
   const auto& scenario = problem->objective().scenario();
   const double penalty = problem->FailurePenalty();
