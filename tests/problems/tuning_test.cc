@@ -114,6 +114,28 @@ TEST(TuningProblem, EvaluationAllocatesNothing) {
   }
 }
 
+// A D3 objective (24 azimuths of 35 s each) records each azimuth into the workspace's trajectory, so a warm
+// workspace grows nothing: what one evaluation still allocates is a handful of small blocks (the candidate's
+// prepared attitude law, the result's azimuth and status vectors, the scenario's description in the azimuth
+// simulator, the summary's sectors): 6 for PID and SMC, measured 2026-12-17, against 435 when every sweep grew a
+// trajectory of its own. Bounded at 8 so that a sweep that records into anything but the workspace shows.
+TEST(TuningProblem, ASweepObjectiveRecordsIntoItsWorkspace) {
+  for (const char* controller : {"pid", "smc"}) {
+    const auto problem = MakeTuningProblem(controller, "d3-worst-tilt");
+    const auto set = io::ResolveParameterSet(std::string(controller) + "-pso");
+    const opt::Vector x = problem->GetBounds().Project(
+        Eigen::Map<const opt::Vector>(set.values.data(), static_cast<Eigen::Index>(set.values.size())));
+    const auto workspace = problem->MakeWorkspace();
+    const opt::Evaluation warm = problem->Evaluate(x, workspace.get());
+    ASSERT_EQ(warm.status, opt::EvalStatus::kOk) << controller;
+    const long before = g_allocations.load();
+    const opt::Evaluation e = problem->Evaluate(x, workspace.get());
+    const long allocations = g_allocations.load() - before;
+    EXPECT_EQ(e.cost, warm.cost) << controller;
+    EXPECT_LE(allocations, 8) << controller;
+  }
+}
+
 // The workspace is the only scratch (no thread-local state): a workspace warmed on one thread evaluates on
 // another thread without allocating, for J and for an objective whose metrics are derived from a recorded
 // response (d2-rmse: the D2 tracking metrics, into the workspace trajectory's own buffers).

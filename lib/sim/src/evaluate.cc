@@ -256,7 +256,8 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
 
 SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
                               const Scenario& scenario, std::optional<double> step_arg, double disturbance_scale,
-                              const std::function<void(const AzimuthMetrics&)>& on_azimuth) {
+                              const std::function<void(const AzimuthMetrics&)>& on_azimuth,
+                              Trajectory* workspace) {
   RequireMetrics(scenario, MetricsKind::kSweep, "sweep");
   const double azimuth_step_deg = step_arg.value_or(scenario.azimuth_step_deg);
   RequireFinite(azimuth_step_deg, "azimuth step");
@@ -273,10 +274,13 @@ SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const Paramet
   const AzimuthSimulator simulator(plant, params, scenario);
   out.synthesis = simulator.synthesis();
   if (!simulator.ok()) return out;  // no azimuth can be simulated; the synthesis status says why
-  Trajectory tr;
+  Trajectory own;
+  Trajectory* tr = workspace ? workspace : &own;
+  out.sims.reserve(static_cast<std::size_t>(count));
+  out.azimuths.reserve(static_cast<std::size_t>(count));
   for (long k = 0; k < count; ++k) {
     SimulationInfo info;
-    const AzimuthMetrics m = simulator.Run(azimuth_step_deg * double(k), disturbance_scale, &tr, &info);
+    const AzimuthMetrics m = simulator.Run(azimuth_step_deg * double(k), disturbance_scale, tr, &info);
     out.sims.push_back(info);
     out.azimuths.push_back(m);
     if (on_azimuth) on_azimuth(m);

@@ -111,10 +111,13 @@ class AzimuthSimulator {
 // D3 (scenario.metrics == kSweep). The azimuth grid is k * azimuth_step_deg [deg]; std::nullopt takes the
 // scenario's own step (Scenario::azimuth_step_deg, 15 deg in data/scenarios/d3.json). The step must divide 360.
 // `disturbance_scale` multiplies the force (docs/model.md section 6). `on_azimuth` (optional) is called after each
-// azimuth, for progress.
+// azimuth, for progress. `workspace` (optional): the trajectory each azimuth is recorded into, reused (its
+// capacity kept, so a caller that evaluates many sweeps, as an objective does, does not grow a new one each
+// time); without it the sweep records into one of its own.
 SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
                               const Scenario& scenario, std::optional<double> azimuth_step_deg = std::nullopt,
                               double disturbance_scale = 1.0,
-                              const std::function<void(const AzimuthMetrics&)>& on_azimuth = {});
+                              const std::function<void(const AzimuthMetrics&)>& on_azimuth = {},
+                              Trajectory* workspace = nullptr);
 
 }  // namespace qtune::sim
