@@ -408,7 +408,7 @@ TEST(ParseStudySpec, ErrorsNameTheKey) {
       return parts;
     }(), c.text);
 
-  // Nesting beyond 64 levels (ParseJsonStrict's limit), inside an otherwise allowed key.
+  // Nesting beyond 64 levels (json::ParseStrict's limit), inside an otherwise allowed key.
   const std::string deep = "{" + n + ", " + p + ", " + o + ", " + s + R"(, "description": )" + std::string(100, '[') +
                            std::string(100, ']') + "}";
   ExpectInvalid([&] { Parse(deep); }, {"spec.json", "deeper than 64"}, "deep nesting");
@@ -1249,10 +1249,19 @@ TEST(BuildReport, HandMadeRuns) {
       {0, "pso", "pso-6", 6.0, 1.0 - 6.0 / 20.0, "medium"},
       // 2 > {1}; 4 > {1, 3}; 6 > {1, 3, 5}; 8 > {1, 3, 5, 7}; 9 > {1, 3, 5, 7}
       {1, "rcga", "pso", 14.0, 1.0 - 14.0 / 25.0, "small"},
-      {1, "rcga", "pso-6", 5.0, 0.0, "large"},
-      {1, "pso", "pso-6", 5.0, 0.0, "large"},
   };
   for (int p = 0; p < 2; ++p) ASSERT_EQ(rep.problems[static_cast<std::size_t>(p)].pairwise.size(), 3u);
+  // rastrigin-2's pso-6 has one run: against it no test and no effect size (U = 0 and A12 = 0 "large" would
+  // only say that its one value is below the other side's five), and the report says why once.
+  for (std::size_t i : {1u, 2u}) {
+    const PairwiseResult& w = p1.pairwise[i];
+    EXPECT_EQ(w.b, "pso-6");
+    EXPECT_FALSE(w.p_value || w.p_holm || w.a12) << w.a;
+    EXPECT_TRUE(w.magnitude.empty()) << w.a;
+  }
+  EXPECT_EQ(p1.note, "no test or effect size with fewer than 2 finished runs on a side (pso-6 has); "
+                     "no Kruskal-Wallis test");
+  EXPECT_TRUE(p0.note.empty());
   for (std::size_t i = 0; i < pairs.size(); ++i) {
     const Pair& e = pairs[i];
     const PairwiseResult& w = rep.problems[static_cast<std::size_t>(e.problem)].pairwise[i % 3];
@@ -1266,11 +1275,13 @@ TEST(BuildReport, HandMadeRuns) {
     EXPECT_GE(*w.p_value, 0.0);
     EXPECT_LE(*w.p_value, 1.0);
   }
-  for (const ProblemReport* pr : {&p0, &p1}) {
+  {
     std::vector<double> p;
-    for (const auto& w : pr->pairwise) p.push_back(*w.p_value);
+    for (const auto& w : p0.pairwise) p.push_back(*w.p_value);
     const std::vector<double> holm = HolmByHand(p);
-    for (std::size_t i = 0; i < 3; ++i) ExpectRel(*pr->pairwise[i].p_holm, holm[i], 1e-12, pr->problem + " holm");
+    for (std::size_t i = 0; i < 3; ++i) ExpectRel(*p0.pairwise[i].p_holm, holm[i], 1e-12, "sphere-2 holm");
+    // One test on rastrigin-2: Holm leaves its p-value as it is.
+    EXPECT_EQ(*p1.pairwise[0].p_holm, *p1.pairwise[0].p_value);
   }
   // With n = 5 and 5 and no ties, the exact p-value of u = 14 (rastrigin-2 rcga vs pso) is 2 P(U >= 14): the
   // null counts of U = 0..11 are the coefficients of the Gaussian binomial [10 choose 5]_q,
@@ -1285,10 +1296,8 @@ TEST(BuildReport, HandMadeRuns) {
   const double h0 = (12.0 / 210.0 * (30.5 * 30.5 / 5 + 33.5 * 33.5 / 5 + 41.0 * 41.0 / 4) - 45.0) / (1.0 - 6.0 / 2730.0);
   ExpectRel(*p0.kruskal->h, h0, 1e-12, "kruskal h sphere-2");
   ExpectRel(*p0.kruskal->p_value, std::exp(-h0 / 2.0), 1e-10, "kruskal p sphere-2");
-  // rastrigin-2: rank sums 34, 31, 1 for n = 5, 5, 1 (N = 11, no ties).
-  ASSERT_TRUE(p1.kruskal && p1.kruskal->h);
-  const double h1 = 12.0 / 132.0 * (34.0 * 34.0 / 5 + 31.0 * 31.0 / 5 + 1.0) - 36.0;
-  ExpectRel(*p1.kruskal->h, h1, 1e-12, "kruskal h rastrigin-2");
+  // rastrigin-2: pso-6's one run is no sample to rank.
+  EXPECT_FALSE(p1.kruskal);
 
   // Targets of sphere-2: the spec's [1, 3]. Every run's best-so-far is 10 before evaluation 2 + s and its best
   // from there on; ERT = sum over runs of (first hit, else 10) / successes.
@@ -1387,9 +1396,15 @@ TEST(BuildReport, HandMadeRuns) {
     ASSERT_EQ(jp.at("pairwise").size(), 3u);
     for (const json& jw : jp["pairwise"])
       for (const char* key : {"a", "b", "u", "p_value", "p_holm", "a12", "magnitude"}) EXPECT_TRUE(jw.contains(key)) << key;
-    EXPECT_TRUE(jp.at("kruskal").contains("h"));
-    EXPECT_TRUE(jp.at("kruskal").contains("p_value"));
+    EXPECT_TRUE(jp.contains("note"));
   }
+  EXPECT_TRUE(j["problems"][0].at("kruskal").contains("h"));
+  EXPECT_TRUE(j["problems"][0].at("kruskal").contains("p_value"));
+  EXPECT_TRUE(j["problems"][0].at("note").is_null());
+  EXPECT_TRUE(j["problems"][1].at("kruskal").is_null());
+  EXPECT_EQ(j["problems"][1].at("note"), p1.note);
+  for (const char* key : {"u", "p_value", "p_holm", "a12", "magnitude"})
+    EXPECT_TRUE(j["problems"][1]["pairwise"][2].at(key).is_null()) << key;
   const json& j0 = j["problems"][0]["optimizers"][2];
   EXPECT_EQ(j0.at("optimizer"), "pso-6");
   EXPECT_EQ(j0.at("n"), 4);
@@ -1416,7 +1431,12 @@ TEST(BuildReport, HandMadeRuns) {
   for (const json& jw : ja["pairwise"])
     for (const char* key : {"a", "b", "w", "p_value", "p_holm"}) EXPECT_TRUE(jw.contains(key)) << key;
   EXPECT_EQ(ja["pairwise"][0].at("w").get<double>(), 0.0);
-  EXPECT_FALSE(ReportText(rep).empty());
+  // The text: the note once for rastrigin-2, dashes in its pso-6 rows, a max column, headed across rows.
+  const std::string text = ReportText(rep);
+  EXPECT_NE(text.find("(" + p1.note + ")\n"), std::string::npos) << text;
+  EXPECT_EQ(text.find("no test or effect size"), text.rfind("no test or effect size")) << "said once";
+  EXPECT_NE(text.find(" min          max\n"), std::string::npos) << text;
+  EXPECT_NE(text.find("optimizer          mean rank\n"), std::string::npos) << text;
 
   EXPECT_THROW(BuildReport(*store, 0.0), InvalidInput);
   EXPECT_THROW(BuildReport(*store, 1.0), InvalidInput);

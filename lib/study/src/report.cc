@@ -5,6 +5,7 @@
 #include <set>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "qtune/core/error.h"
@@ -116,13 +117,18 @@ StudyReport BuildReport(const StudyStore& store, double alpha) {
       samples.push_back(std::move(best));
       pr.optimizers.push_back(std::move(orr));
     }
+    // A rank test or an effect size between one run and one run (or none) would only restate the two values
+    // (U of 0 or 1, p = 1, A12 of 0 or 1 "large"): below kMinRunsForTests runs on a side there is none.
+    std::vector<std::string> thin;
+    for (std::size_t o = 0; o < samples.size(); ++o)
+      if (samples[o].size() < kMinRunsForTests) thin.push_back(layout.optimizers[o].label);
     std::vector<std::optional<double>> p_values;
     for (std::size_t a = 0; a < samples.size(); ++a) {
       for (std::size_t b = a + 1; b < samples.size(); ++b) {
         PairwiseResult pw;
         pw.a = layout.optimizers[a].label;
         pw.b = layout.optimizers[b].label;
-        if (!samples[a].empty() && !samples[b].empty()) {
+        if (samples[a].size() >= kMinRunsForTests && samples[b].size() >= kMinRunsForTests) {
           const stats::MannWhitneyResult mw = stats::MannWhitneyU(samples[a], samples[b]);
           pw.u = mw.u;
           pw.exact = mw.exact;
@@ -136,7 +142,11 @@ StudyReport BuildReport(const StudyStore& store, double alpha) {
     }
     const auto holm = stats::HolmAdjust(p_values);
     for (std::size_t i = 0; i < pr.pairwise.size(); ++i) pr.pairwise[i].p_holm = holm[i];
-    if (samples.size() >= 3) pr.kruskal = stats::KruskalWallis(samples);
+    if (samples.size() >= 3 && thin.empty()) pr.kruskal = stats::KruskalWallis(samples);
+    if (!thin.empty())
+      pr.note = fmt::format("no test or effect size with fewer than {} finished runs on a side ({} {}){}",
+                            kMinRunsForTests, fmt::join(thin, ", "), thin.size() == 1 ? "has" : "have",
+                            samples.size() >= 3 ? "; no Kruskal-Wallis test" : "");
     rep.problems.push_back(std::move(pr));
   }
 
@@ -223,6 +233,7 @@ std::string ReportJson(const StudyReport& r) {
                                 {"a12", Num(w.a12)},
                                 {"magnitude", w.magnitude.empty() ? ojson(nullptr) : ojson(w.magnitude)}});
     jp["kruskal"] = p.kruskal ? ojson{{"h", Num(p.kruskal->h)}, {"p_value", Num(p.kruskal->p_value)}} : ojson(nullptr);
+    jp["note"] = p.note.empty() ? ojson(nullptr) : ojson(p.note);
     doc["problems"].push_back(std::move(jp));
   }
   ojson across;
@@ -265,13 +276,13 @@ std::string ReportText(const StudyReport& r) {
       const double y = b->best_cost.median.value_or(std::numeric_limits<double>::infinity());
       return x < y;
     });
-    s += fmt::format("{:<4} {:<18} {:>4} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n", "rank", "optimizer", "n",
-                     "median", "q1", "q3", "mean", "sd", "min");
+    s += fmt::format("{:<4} {:<18} {:>4} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n", "rank", "optimizer",
+                     "n", "median", "q1", "q3", "mean", "sd", "min", "max");
     for (std::size_t i = 0; i < order.size(); ++i) {
       const stats::Summary& b = order[i]->best_cost;
-      s += fmt::format("{:<4} {:<18} {:>4} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n", i + 1, order[i]->optimizer,
-                       b.n, Cell(b.median, 6), Cell(b.q1, 6), Cell(b.q3, 6), Cell(b.mean, 6), Cell(b.sd, 3),
-                       Cell(b.min, 6));
+      s += fmt::format("{:<4} {:<18} {:>4} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12} {:>12}\n", i + 1,
+                       order[i]->optimizer, b.n, Cell(b.median, 6), Cell(b.q1, 6), Cell(b.q3, 6), Cell(b.mean, 6),
+                       Cell(b.sd, 3), Cell(b.min, 6), Cell(b.max, 6));
     }
     if (!p.targets.empty()) {
       s += fmt::format("targets ({}): success rate / ERT [evaluations]\n",
@@ -301,6 +312,7 @@ std::string ReportText(const StudyReport& r) {
     }
     if (p.kruskal)
       s += fmt::format("Kruskal-Wallis: H = {}, p = {}\n", Cell(p.kruskal->h, 6), Cell(p.kruskal->p_value, 4));
+    if (!p.note.empty()) s += fmt::format("({})\n", p.note);
   }
   if (r.across.available) {
     const AcrossReport& a = r.across;
@@ -308,14 +320,16 @@ std::string ReportText(const StudyReport& r) {
     std::vector<std::string> order = a.optimizers;
     std::stable_sort(order.begin(), order.end(),
                      [&](const std::string& x, const std::string& y) { return a.mean_ranks.at(x) < a.mean_ranks.at(y); });
-    for (const auto& o : order) s += fmt::format("{:<18} mean rank {:.3f}\n", o, a.mean_ranks.at(o));
+    s += fmt::format("{:<18} {:>9}\n", "optimizer", "mean rank");
+    for (const auto& o : order) s += fmt::format("{:<18} {:>9.3f}\n", o, a.mean_ranks.at(o));
     if (a.friedman)
       s += fmt::format("Friedman: chi2 = {}, p = {}\n", Cell(a.friedman->chi2, 6), Cell(a.friedman->p_value, 4));
     s += fmt::format("pairwise Wilcoxon signed-rank on the medians, Holm-adjusted; * p_holm < {}\n", r.alpha);
+    s += fmt::format("{:<18} {:<18} {:>3} {:>8} {:>11} {:>11}\n", "a", "b", "n", "W", "p", "p_holm");
     for (const AcrossPairwise& w : a.pairwise) {
       const bool sig = w.p_holm && *w.p_holm < r.alpha;
-      s += fmt::format("{:<18} {:<18} n {:>3}  W {:>8}  p {:>10}  p_holm {:>10}{}\n", w.a, w.b, w.n, Cell(w.w, 6),
-                       Cell(w.p_value, 4), Cell(w.p_holm, 4), sig ? " *" : "");
+      s += fmt::format("{:<18} {:<18} {:>3} {:>8} {:>11} {:>10}{}\n", w.a, w.b, w.n, Cell(w.w, 6),
+                       Cell(w.p_value, 4), Cell(w.p_holm, 4), sig ? "*" : "");
     }
   } else {
     s += "\n(no across-problem comparison: it needs at least 2 problems and 2 optimizers with finished runs in each)\n";

@@ -38,13 +38,18 @@ struct PairwiseResult {
   std::string magnitude;  // of a12; empty when a12 is undefined
 };
 
+// The fewest finished runs of an optimizer on a problem for a pairwise test, an effect size or Kruskal-Wallis:
+// with one run a side, U, p and A12 restate the two values and claim nothing (p = 1, A12 0 or 1, "large").
+inline constexpr std::size_t kMinRunsForTests = 2;
+
 struct ProblemReport {
   std::string problem;
   std::vector<double> targets;  // as used for TargetResult (the spec's, else default report targets)
   bool default_targets = true;
   std::vector<OptimizerResult> optimizers;  // in specification order
   std::vector<PairwiseResult> pairwise;     // every pair (a before b in specification order)
-  std::optional<stats::KruskalResult> kruskal;  // with at least 3 optimizers
+  std::optional<stats::KruskalResult> kruskal;  // with at least 3 optimizers, each with kMinRunsForTests runs
+  std::string note;  // why tests are missing (an optimizer with fewer than kMinRunsForTests runs); empty if none
 };
 
 struct AcrossPairwise {
