@@ -82,11 +82,11 @@ add_subdirectory(cli)
 # cmake --install: headers, static libraries with the qtune:: targets, qtuneConfig.cmake, the data, the CLI.
 include(CMakePackageConfigHelpers)
 set(QTUNE_EXPORTED_TARGETS qtune_core qtune_ode qtune_model qtune_control qtune_sim qtune_opt
-    qtune_io qtune_stats qtune_study qtune_problems qtune_solvers)
+    qtune_json qtune_io qtune_stats qtune_study qtune_problems qtune_solvers)
 install(TARGETS ${QTUNE_EXPORTED_TARGETS} EXPORT qtuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-foreach(module core ode model control sim opt io stats study)
+foreach(module core ode model control sim opt json io stats study)
   install(DIRECTORY lib/${module}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(DIRECTORY problems/include/ solvers/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

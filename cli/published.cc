@@ -9,7 +9,7 @@
 
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 
 namespace qtune::cli {
 namespace {
@@ -28,16 +28,15 @@ json FindRow(const json& table, std::string_view controller, std::string_view se
 
 // Every published value is a number, or null for the paper's dash; the only strings are names. A value of
 // another type would silently drop out of the comparison.
-void RequireNumericLeaves(const json& v, const std::string& key, const std::string& path) {
+void RequireNumericLeaves(const qtune::json::Value& v, std::string_view key) {
   static constexpr std::string_view kNames[] = {"controller", "set", "class", "selected", "improvement_relative_to"};
-  if (v.is_object()) {
-    for (const auto& [k, x] : v.items()) RequireNumericLeaves(x, k, path);
-  } else if (v.is_array()) {
-    for (const auto& x : v) RequireNumericLeaves(x, key, path);
-  } else if (!(v.is_number() || v.is_null())) {
+  if (v.IsObject()) {
+    for (const auto& [k, x] : v.raw().items()) RequireNumericLeaves(v.At(k), k);
+  } else if (v.IsArray()) {
+    for (std::size_t i = 0; i < v.raw().size(); ++i) RequireNumericLeaves(v.Element(i), key);
+  } else if (!(v.raw().is_number() || v.IsNull())) {
     const bool name = std::find(std::begin(kNames), std::end(kNames), key) != std::end(kNames);
-    if (!(name && v.is_string()))
-      throw InvalidInput(fmt::format("{}: '{}' must be a number or null, got {}", path, key, v.dump()));
+    if (!(name && v.IsString())) v.Fail(fmt::format("must be a number or null, got {}", qtune::json::Echo(v.raw())));
   }
 }
 
@@ -50,19 +49,19 @@ json WithoutKeys(json row, std::initializer_list<const char*> keys) {
 
 json ReadPublishedTable(const char* file) {
   const std::filesystem::path p = io::DataDir() / "published" / file;
-  const std::string path = p.string();
-  const std::string text = io::ReadInputFile(p, path);
-  json table = io::ParseJsonStrict(text, path);
-  if (!table.is_object() || !table.contains("rows") || !table["rows"].is_array())
-    throw InvalidInput(fmt::format("{}: expected an object with a 'rows' array", path));
-  for (const auto& row : table["rows"]) {
-    // Table 6 has one row per controller (its sets are columns); the others one per controller and set.
-    const bool per_set = std::string_view(file) != "table6_objective.json";
-    if (!row.is_object() || !row.contains("controller") || !row["controller"].is_string() ||
-        (per_set && (!row.contains("set") || !row["set"].is_string())))
-      throw InvalidInput(fmt::format("{}: every row needs string 'controller'{} keys", path,
-                                     per_set ? " and 'set'" : ""));
-    RequireNumericLeaves(row, "", path);
+  json table = qtune::json::ReadFile(p);
+  const qtune::json::Value t(table, p.string());
+  t.RequireObject();
+  const qtune::json::Value rows = t.At("rows");
+  if (!rows.IsArray()) rows.Fail("must be an array of rows");
+  // Table 6 has one row per controller (its sets are columns); the others one per controller and set.
+  const bool per_set = std::string_view(file) != "table6_objective.json";
+  for (std::size_t i = 0; i < rows.raw().size(); ++i) {
+    const qtune::json::Value row = rows.Element(i);
+    row.RequireObject();
+    (void)row.String("controller");
+    if (per_set) (void)row.String("set");
+    RequireNumericLeaves(row, "");
   }
   return table;
 }

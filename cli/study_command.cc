@@ -11,6 +11,7 @@
 
 #include "commands.h"
 #include "common.h"
+#include "qtune/json/reader.h"
 #include "qtune/problems/tuning.h"
 #include "qtune/solvers/registry.h"
 #include "qtune/stats/statistics.h"
@@ -75,7 +76,7 @@ int RunStudyRun(const StudyOptions& o) {
   const study::Shard shard = study::ParseShard(o.shard);
   study::RunStudyOptions options;
   options.shard = shard;
-  const std::string text = io::ReadInputFile(o.spec, o.spec);
+  const std::string text = qtune::json::ReadInputFile(o.spec, o.spec);
   const study::Catalog catalog = QtuneCatalog();
   std::string label;  // the study's name, once the specification is read
   auto progress = [&](const study::StudyProgress& p) {

@@ -24,7 +24,7 @@
 #include "qtune/control/hinf.h"
 #include "qtune/control/riccati.h"
 #include "qtune/control/stability.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 #include "report.h"
 #include "synth_input.h"
 

@@ -14,7 +14,7 @@ namespace qtune::cli {
 
 // The text of FILE as a JSON object (the strict reader: duplicate keys are errors).
 nlohmann::json ParseSynthInput(const std::string& text, const std::string& file);
-nlohmann::json ReadSynthInput(const std::string& file);  // io::ReadInputFile then ParseSynthInput
+nlohmann::json ReadSynthInput(const std::string& file);  // json::ReadInputFile then ParseSynthInput
 
 // synth care|lqr: A, B, Q, R and the optional cross term S (empty when absent).
 struct CareInput {

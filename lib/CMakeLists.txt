@@ -35,7 +35,10 @@ qtune_module(opt   DEPS qtune::core Threads::Threads)
 # Rank tests and descriptive statistics of studies; Boost.Math's distributions (header-only).
 find_package(Boost 1.74 REQUIRED)
 qtune_module(stats DEPS qtune::core PRIVATE_DEPS Boost::headers)
-qtune_module(io    DEPS qtune::sim nlohmann_json::nlohmann_json)
+# The one strict JSON parser and value reader of every input (qtune/json/reader.h): below the simulator, so that
+# lib/study reads its specifications without linking it.
+qtune_module(json  DEPS qtune::core nlohmann_json::nlohmann_json)
+qtune_module(io    DEPS qtune::sim qtune::json)
 if(TARGET qtune_io)
   get_target_property(_t qtune_io TYPE)
 endif()
@@ -44,13 +47,13 @@ if(NOT _t STREQUAL "INTERFACE_LIBRARY")
                              QTUNE_DATA_DIR_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/qtune/data")
 endif()
 
-# Multi-seed studies: specification, runner, SQLite store, MPI engine, statistics and exports. It sees lib/opt
-# only; the names of problems and optimizers come from a Catalog its caller passes in.
+# Multi-seed studies: specification, runner, SQLite store, MPI engine, statistics and exports. It sees lib/opt,
+# lib/stats and lib/json only; the names of problems and optimizers come from a Catalog its caller passes in.
 find_package(SQLite3 REQUIRED)
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 set(MPI_CXX_SKIP_MPICXX ON)  # the C API from C++; the deprecated C++ bindings are not wanted
 find_package(MPI COMPONENTS CXX)
-qtune_module(study DEPS qtune::opt qtune::stats PRIVATE_DEPS qtune::io SQLite::SQLite3 OpenSSL::Crypto)
+qtune_module(study DEPS qtune::opt qtune::stats PRIVATE_DEPS qtune::json SQLite::SQLite3 OpenSSL::Crypto)
 target_compile_definitions(qtune_study PRIVATE QTUNE_VERSION="${PROJECT_VERSION}")
 if(MPI_CXX_FOUND)
   target_sources(qtune_study PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/study/src/mpi/mpi_runner.cc)

@@ -17,6 +17,7 @@ function(qtune_test_folder folder)
 endfunction()
 
 qtune_test_folder(core qtune::core)
+qtune_test_folder(json qtune::json)
 qtune_test_folder(ode qtune::ode)
 qtune_test_folder(model qtune::model)
 qtune_test_folder(control qtune::control)

@@ -13,7 +13,7 @@
 #include "qtune/core/error.h"
 #include "qtune/core/text.h"
 #include "qtune/io/data.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 #include "qtune/sim/envelope.h"
 
 namespace qtune::problems {
@@ -223,123 +223,78 @@ void ObjectiveSpec::Validate() const {
 }
 
 // ---- Files.
-namespace {
-
-using nlohmann::json;
-
-void OnlyKeys(const json& j, std::initializer_list<std::string_view> known, const std::string& where) {
-  for (const auto& [key, value] : j.items()) {
-    if (std::find(known.begin(), known.end(), key) == known.end())
-      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected {})", where, Printable(key),
-                                     fmt::join(known, ", ")));
-  }
-}
-
-double Number(const json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) throw InvalidInput(fmt::format("{}: missing key '{}'", where, key));
-  if (!j[key].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be a number", where, key));
-  const double v = j[key].get<double>();
-  if (!std::isfinite(v)) throw InvalidInput(fmt::format("{}: '{}' must be finite", where, key));
-  return v;
-}
-
-std::optional<double> OptionalNumber(const json& j, const char* key, const std::string& where) {
-  if (!j.contains(key)) return std::nullopt;
-  return Number(j, key, where);
-}
-
-std::string String(const json& j, const char* key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_string())
-    throw InvalidInput(fmt::format("{}: '{}' must be a string", where, key));
-  return j[key].get<std::string>();
-}
-
-Eigen::Vector3d Vec3(const json& j, const char* key, const std::string& where) {
-  if (!j.contains(key) || !j[key].is_array() || j[key].size() != 3)
-    throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where, key));
-  Eigen::Vector3d v;
-  for (int i = 0; i < 3; ++i) {
-    if (!j[key][i].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where, key));
-    v[i] = j[key][i].get<double>();
-  }
-  return v;
-}
-
-}  // namespace
 
 ObjectiveSpec LoadObjective(const std::string& file) {
-  // The one strict reader (a duplicated key is an error, as in every other input file).
-  const json j = io::ParseJsonStrict(io::ReadInputFile(file, file), file);
-  if (!j.is_object()) throw InvalidInput(fmt::format("{}: expected a JSON object", file));
+  // The one strict reader (qtune/json/reader.h): a duplicated key is an error, messages name the JSON path.
+  const json::Json doc = json::ReadFile(file);
+  const json::Value j(doc, file);
+  j.RequireObject();
   ObjectiveSpec s;
-  const std::string kind = String(j, "kind", file);
+  const std::string kind = j.String("kind");
   if (kind == "j") {
-    OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "w_position", "w_attitude",
-                 "lambda_iae", "lambda_overshoot", "lambda_settling", "lambda_rate", "overshoot_bar_pct",
-                 "settling_bar_s", "failure_penalty", "flip_margin"}, file);
+    j.OnlyKeys({"kind", "name", "description", "source", "notes", "scenario", "w_position", "w_attitude",
+                "lambda_iae", "lambda_overshoot", "lambda_settling", "lambda_rate", "overshoot_bar_pct",
+                "settling_bar_s", "failure_penalty", "flip_margin"});
     s.kind = ObjectiveSpec::Kind::kJ;
-    s.weights.w_position = Vec3(j, "w_position", file);
-    s.weights.w_attitude = Vec3(j, "w_attitude", file);
-    s.weights.lambda_iae = Number(j, "lambda_iae", file);
-    s.weights.lambda_overshoot = Number(j, "lambda_overshoot", file);
-    s.weights.lambda_settling = Number(j, "lambda_settling", file);
-    s.weights.lambda_rate = Number(j, "lambda_rate", file);
-    s.weights.overshoot_bar = Number(j, "overshoot_bar_pct", file);
-    s.weights.settling_bar = Number(j, "settling_bar_s", file);
+    s.weights.w_position = j.Vector3("w_position");
+    s.weights.w_attitude = j.Vector3("w_attitude");
+    s.weights.lambda_iae = j.Number("lambda_iae");
+    s.weights.lambda_overshoot = j.Number("lambda_overshoot");
+    s.weights.lambda_settling = j.Number("lambda_settling");
+    s.weights.lambda_rate = j.Number("lambda_rate");
+    s.weights.overshoot_bar = j.Number("overshoot_bar_pct");
+    s.weights.settling_bar = j.Number("settling_bar_s");
   } else if (kind == "weighted_sum") {
-    OnlyKeys(j, {"kind", "name", "description", "source", "notes", "scenario", "terms", "penalties",
-                 "failure_penalty", "flip_margin"}, file);
+    j.OnlyKeys({"kind", "name", "description", "source", "notes", "scenario", "terms", "penalties",
+                "failure_penalty", "flip_margin"});
     s.kind = ObjectiveSpec::Kind::kWeightedSum;
-    for (const char* list : {"terms", "penalties"}) {
-      if (!j.contains(list)) continue;
-      if (!j[list].is_array()) throw InvalidInput(fmt::format("{}: '{}' must be an array of objects", file, list));
-      for (std::size_t i = 0; i < j[list].size(); ++i) {
-        const json& e = j[list][i];
-        const std::string where = fmt::format("{}: {}[{}]", file, list, i);
-        if (!e.is_object()) throw InvalidInput(fmt::format("{}: must be an object", where));
-        if (std::string_view(list) == "terms") {
-          OnlyKeys(e, {"metric", "weight", "undefined"}, where);
-          s.terms.push_back({String(e, "metric", where), Number(e, "weight", where),
-                             OptionalNumber(e, "undefined", where)});
+    for (const char* list_key : {"terms", "penalties"}) {
+      if (!j.Contains(list_key)) continue;
+      const json::Value list = j.At(list_key);
+      if (!list.IsArray()) list.Fail("must be an array of objects");
+      for (std::size_t i = 0; i < list.raw().size(); ++i) {
+        const json::Value e = list.Element(i);
+        if (!e.IsObject()) e.Fail("must be an object");
+        if (std::string_view(list_key) == "terms") {
+          e.OnlyKeys({"metric", "weight", "undefined"});
+          s.terms.push_back({e.String("metric"), e.Number("weight"),
+                             e.Contains("undefined") ? std::optional(e.Number("undefined")) : std::nullopt});
         } else {
-          OnlyKeys(e, {"metric", "above", "below", "weight", "undefined"}, where);
+          e.OnlyKeys({"metric", "above", "below", "weight", "undefined"});
           MetricPenalty p;
-          p.metric = String(e, "metric", where);
-          if (e.contains("above") == e.contains("below"))
-            throw InvalidInput(fmt::format("{}: give exactly one of 'above' or 'below'", where));
-          p.side = e.contains("above") ? MetricPenalty::Side::kAbove : MetricPenalty::Side::kBelow;
-          p.threshold = Number(e, e.contains("above") ? "above" : "below", where);
-          p.weight = Number(e, "weight", where);
-          p.undefined = OptionalNumber(e, "undefined", where);
+          p.metric = e.String("metric");
+          if (e.Contains("above") == e.Contains("below")) e.Fail("give exactly one of 'above' or 'below'");
+          p.side = e.Contains("above") ? MetricPenalty::Side::kAbove : MetricPenalty::Side::kBelow;
+          p.threshold = e.Number(e.Contains("above") ? "above" : "below");
+          p.weight = e.Number("weight");
+          if (e.Contains("undefined")) p.undefined = e.Number("undefined");
           s.penalties.push_back(std::move(p));
         }
       }
     }
   } else {
-    throw InvalidInput(fmt::format("{}: 'kind' must be \"j\" or \"weighted_sum\", got '{}'", file,
-                                   Printable(kind)));
+    j.At("kind").Fail(fmt::format("must be \"j\" or \"weighted_sum\", got '{}'", Printable(kind)));
   }
-  if (j.contains("flip_margin")) {
-    const json& f = j["flip_margin"];
-    const std::string where = file + ": flip_margin";
-    if (!f.is_object()) throw InvalidInput(fmt::format("{}: must be an object", where));
-    OnlyKeys(f, {"s_target", "lambda_margin", "scenario", "azimuth_step_deg", "rel_tol"}, where);
+  if (j.Contains("flip_margin")) {
+    const json::Value f = j.At("flip_margin");
+    if (!f.IsObject()) f.Fail("must be an object");
+    f.OnlyKeys({"s_target", "lambda_margin", "scenario", "azimuth_step_deg", "rel_tol"});
     FlipMarginPenalty p;
-    p.s_target = Number(f, "s_target", where);
-    p.lambda = Number(f, "lambda_margin", where);
-    p.scenario = String(f, "scenario", where);
-    p.azimuth_step_deg = Number(f, "azimuth_step_deg", where);
-    p.rel_tol = Number(f, "rel_tol", where);
+    p.s_target = f.Number("s_target");
+    p.lambda = f.Number("lambda_margin");
+    p.scenario = f.String("scenario");
+    p.azimuth_step_deg = f.Number("azimuth_step_deg");
+    p.rel_tol = f.Number("rel_tol");
     s.flip_margin = p;
   }
-  s.name = j.contains("name") ? String(j, "name", file) : std::filesystem::path(file).stem().string();
-  if (j.contains("description")) s.description = String(j, "description", file);
-  s.failure_penalty = Number(j, "failure_penalty", file);
-  s.scenario = String(j, "scenario", file);
+  s.name = j.Contains("name") ? j.String("name") : std::filesystem::path(file).stem().string();
+  if (j.Contains("description")) s.description = j.String("description");
+  s.failure_penalty = j.Number("failure_penalty");
+  s.scenario = j.String("scenario");
   const auto shipped = io::ShippedScenarioNames();
   if (std::find(shipped.begin(), shipped.end(), s.scenario) == shipped.end())
-    throw InvalidInput(fmt::format("{}: 'scenario' names no shipped scenario: '{}' (expected {})", file,
-                                   Printable(s.scenario), fmt::join(shipped, ", ")));
+    j.At("scenario").Fail(fmt::format("names no shipped scenario: '{}' (expected {})", Printable(s.scenario),
+                                      fmt::join(shipped, ", ")));
   try {
     s.Validate();
     // The metrics exist for the scenario the file names (a tuning run may bind it to another of the same kind).

@@ -15,7 +15,7 @@
 #include "qtune/core/error.h"
 #include "qtune/core/text.h"
 #include "qtune/io/data.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 #include "qtune/problems/test_functions.h"
 
 namespace qtune::problems {

@@ -20,6 +20,7 @@
 #include "qtune/core/error.h"
 #include "qtune/core/math.h"
 #include "qtune/io/data.h"
+#include "qtune/json/reader.h"
 
 namespace qtune::io {
 namespace {
@@ -496,7 +497,7 @@ TEST_F(ScenarioFileErrors, TheBaseScenarioIsValid) {
 TEST_F(ScenarioFileErrors, NoByteAfterANulIsIgnored) {
   // nlohmann's lexer reads a NUL as the end of the input: a valid file followed by "\0garbage" was accepted
   // whole, by every reader. Now the NUL is an error naming its offset.
-  const std::string text = ReadInputFile(kFixtures / "params" / "smc-custom.json", "fixture");
+  const std::string text = json::ReadInputFile(kFixtures / "params" / "smc-custom.json", "fixture");
   const fs::path nul = Write("nul.json", text + std::string(1, '\0') + "garbage");
   ExpectInvalid([&] { LoadParameterSet(nul); }, {nul.string(), "a NUL byte at offset " + std::to_string(text.size())});
   ExpectInvalid([&] { LoadScenario(Write("nul2.json", std::string(kS1) + std::string(1, '\0'))); }, {"NUL byte"});
@@ -605,7 +606,7 @@ TEST_F(ScenarioFileErrors, MissingReferenceForTheFullPlant) {
 
 TEST_F(ScenarioFileErrors, BadVector) {
   const fs::path file = Write("vec.json", Replace(kS1, "[2.0, 1.0, 1.0]", "[2.0, 1.0]"));
-  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "'position'", "3 numbers"});
+  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "reference.position", "3 numbers"});
 }
 
 TEST_F(ScenarioFileErrors, NonExistentFile) {
@@ -696,7 +697,7 @@ TEST_F(EchoedText, ParameterFileNamesAreEscapedBeforeLibControlEchoesThem) {
 
 TEST_F(EchoedText, PlantUnitsAndDuplicateKeysAreEscaped) {
   const fs::path units = Write("units.json", Table2With(R"("units": {)", R"("units": {"ma\nss": 1, )"));
-  ExpectInvalid([&] { LoadPlantParams(units); }, {units.string(), "units 'ma\\nss' must be a string"});
+  ExpectInvalid([&] { LoadPlantParams(units); }, {units.string(), "units.ma\\nss: must be a string"});
   const fs::path twice = Write("twice.json", R"({"a\nb": 1, "a\nb": 2})");
   ExpectInvalid([&] { LoadPlantParams(twice); }, {twice.string(), "key 'a\\nb' appears twice"});
 }

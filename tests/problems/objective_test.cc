@@ -149,7 +149,7 @@ TEST(Objective, FilesAreStrict) {
     const char* message;
   };
   for (const Case& c : std::initializer_list<Case>{
-           {R"({"scenario": "d2", "terms": [], "failure_penalty": 1})", "'kind' must be a string"},
+           {R"({"scenario": "d2", "terms": [], "failure_penalty": 1})", "missing key 'kind'"},
            {R"({"kind": "magic", "scenario": "d2", "failure_penalty": 1})", "'kind' must be \"j\" or \"weighted_sum\""},
            {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1, "wieght": 2}],
                 "failure_penalty": 1})", "unknown key 'wieght'"},

@@ -1,5 +1,5 @@
 #include "qtune/io/data.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 
 #include <algorithm>
 #include <mutex>
@@ -26,101 +26,24 @@
 namespace qtune::io {
 namespace {
 
-using nlohmann::json;
 namespace fs = std::filesystem;
 
-json ReadJson(const fs::path& file) { return ReadJsonFile(file); }
+// Every object of a data file is read through json::Value (qtune/json/reader.h): one rule for keys, numbers and
+// names, and messages "<file>: <JSON path>: <problem>".
+using json::Value;
 
-// A JSON object being read, with the file and the path of keys for messages.
-class Reader {
- public:
-  Reader(const json& j, std::string where) : j_(j), where_(std::move(where)) {
-    if (!j_.is_object()) throw InvalidInput(fmt::format("{}: expected a JSON object", where_));
-  }
-  // Rejects keys outside `allowed` (typos would otherwise be silent defaults).
-  void OnlyKeys(std::initializer_list<std::string_view> allowed) const {
-    for (const auto& [key, value] : j_.items()) {
-      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-        throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where_, Printable(key),
-                                       fmt::join(allowed, ", ")));
-    }
-  }
-  bool Has(const std::string& key) const { return j_.contains(key) && !j_.at(key).is_null(); }
-  const json& At(const std::string& key) const {
-    if (!j_.contains(key)) throw InvalidInput(fmt::format("{}: missing key '{}'", where_, key));
-    return j_.at(key);
-  }
-  double Number(const std::string& key) const {
-    const json& v = At(key);
-    if (!v.is_number()) throw InvalidInput(fmt::format("{}: '{}' must be a number", where_, key));
-    const double d = v.get<double>();
-    if (!std::isfinite(d)) throw InvalidInput(fmt::format("{}: '{}' must be finite", where_, key));
-    return d;
-  }
-  double NumberOr(const std::string& key, double fallback) const { return Has(key) ? Number(key) : fallback; }
-  std::string String(const std::string& key) const {
-    const json& v = At(key);
-    if (!v.is_string()) throw InvalidInput(fmt::format("{}: '{}' must be a string", where_, key));
-    return v.get<std::string>();
-  }
-  // The documentation keys, when present, must be strings (a number there is a mistake, not a note).
-  void DocumentationStrings() const {
-    for (const char* key : {"source", "notes", "description"}) {
-      if (Has(key)) (void)String(key);
-    }
-  }
-  // A name is printed in table headers and file names: no control characters (a newline or an escape sequence
-  // would reach the terminal).
-  std::string NameOr(const std::string& key, const std::string& fallback) const {
-    const std::string name = StringOr(key, fallback);
-    for (const char c : name) {
-      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-        throw InvalidInput(fmt::format("{}: '{}' must not contain control characters", where_, key));
-    }
-    return name;
-  }
-  std::string StringOr(const std::string& key, const std::string& fallback) const {
-    return Has(key) ? String(key) : fallback;
-  }
-  Eigen::Vector3d Vector3(const std::string& key) const {
-    const json& v = At(key);
-    if (!v.is_array() || v.size() != 3)
-      throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where_, key));
-    Eigen::Vector3d out;
-    for (int i = 0; i < 3; ++i) {
-      if (!v[i].is_number()) throw InvalidInput(fmt::format("{}: '{}' must be an array of 3 numbers", where_, key));
-      out[i] = v[i].get<double>();
-      if (!std::isfinite(out[i])) throw InvalidInput(fmt::format("{}: '{}' must be finite", where_, key));
-    }
-    return out;
-  }
-  Reader Object(const std::string& key) const { return Reader(At(key), where_ + ": " + key); }
-  const std::string& where() const { return where_; }
-  const json& raw() const { return j_; }
+// The root object of a data file.
+Value Root(const json::Json& j, const fs::path& file) {
+  Value r(j, file.string());
+  r.RequireObject();
+  return r;
+}
 
- private:
-  const json& j_;
-  std::string where_;
-};
+std::string NameOr(const Value& r, std::string_view key, const std::string& fallback) {
+  return r.Has(key) ? r.Name(key) : fallback;
+}
 
 }  // namespace
-
-std::string ReadInputFile(const fs::path& file, std::string_view label) {
-  std::error_code ec;
-  if (fs::is_directory(file, ec)) throw InvalidInput(fmt::format("{}: is a directory, not a file", label));
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw InvalidInput(fmt::format("{}: cannot open file", label));
-  std::string text;
-  char chunk[1 << 16];
-  while (in.read(chunk, sizeof chunk) || in.gcount() > 0) {
-    text.append(chunk, static_cast<std::size_t>(in.gcount()));
-    // A bound instead of a regular-file test, so that pipes work: /dev/zero ends here, not in bad_alloc.
-    if (text.size() > kMaxInputBytes)
-      throw InvalidInput(fmt::format("{}: larger than {} MiB (not a qtune input file?)", label, kMaxInputBytes >> 20));
-  }
-  if (in.bad()) throw InvalidInput(fmt::format("{}: reading failed", label));
-  return text;
-}
 
 namespace {
 
@@ -187,8 +110,8 @@ fs::path DataDir() {
 }
 
 model::QuadrotorParams LoadPlantParams(const fs::path& file) {
-  const json j = ReadJson(file);
-  const Reader r(j, file.string());
+  const json::Json j = json::ReadFile(file);
+  const Value r = Root(j, file);
   r.OnlyKeys({"source", "notes", "units", "mass", "gravity", "inertia", "rotor_inertia", "arm_length",
               "thrust_coefficient", "drag_coefficient", "translational_damping", "rotational_damping", "u1_max",
               "u23_max", "u4_max", "tau_rp_max"});
@@ -216,11 +139,8 @@ model::QuadrotorParams LoadPlantParams(const fs::path& file) {
                                      "not an input)", file.string(), tau, derived));
   }
   if (r.Has("units")) {
-    const Reader units = r.Object("units");
-    for (const auto& [key, value] : units.raw().items()) {
-      if (!value.is_string()) throw InvalidInput(fmt::format("{}: units '{}' must be a string", file.string(),
-                                                  Printable(key)));
-    }
+    const Value units = r.At("units");
+    for (const auto& [key, value] : units.RequireObject().raw().items()) (void)units.String(key);
   }
   try {
     p.Validate();
@@ -233,14 +153,13 @@ model::QuadrotorParams LoadPlantParams(const fs::path& file) {
 model::QuadrotorParams DefaultPlantParams() { return LoadPlantParams(DataDir() / "plant" / "table2.json"); }
 
 sim::Scenario LoadScenario(const fs::path& file) {
-  const json j = ReadJson(file);
-  const Reader r(j, file.string());
+  const json::Json j = json::ReadFile(file);
+  const Value r = Root(j, file);
   r.OnlyKeys({"name", "description", "source", "notes", "plant", "metrics", "horizon", "reference",
               "disturbance", "solver", "sampling", "step_metrics", "tracking_metrics", "sweep"});
   r.DocumentationStrings();
   sim::Scenario s;
-  s.name = r.NameOr("name", "");
-  if (s.name.empty()) throw InvalidInput(fmt::format("{}: 'name' must be a non-empty string", r.where()));
+  s.name = r.Name("name");
   s.description = r.StringOr("description", "");
   const std::string plant = r.String("plant");
   if (plant == "full") s.plant = sim::PlantKind::kFull;
@@ -265,7 +184,7 @@ sim::Scenario LoadScenario(const fs::path& file) {
   only_for("reference", s.plant == sim::PlantKind::kFull, "full-plant");
 
   if (r.Has("reference")) {
-    const Reader ref = r.Object("reference");
+    const Value ref = r.At("reference");
     const std::string kind = ref.String("kind");
     if (kind == "step") {
       ref.OnlyKeys({"kind", "t_step", "position", "yaw_deg"});
@@ -290,7 +209,7 @@ sim::Scenario LoadScenario(const fs::path& file) {
   }
 
   if (r.Has("disturbance")) {
-    const Reader d = r.Object("disturbance");
+    const Value d = r.At("disturbance");
     d.OnlyKeys({"force", "r_cp", "t_on", "t_off", "tau_g"});
     // A sweep sets the force per azimuth; any other disturbance needs its force (no silent zero wind).
     if (s.metrics == sim::MetricsKind::kSweep) {
@@ -309,7 +228,7 @@ sim::Scenario LoadScenario(const fs::path& file) {
                                      d.where(), s.wind.t_on, s.horizon));
   }
 
-  const Reader solver = r.Object("solver");
+  const Value solver = r.At("solver");
   solver.OnlyKeys({"method", "rtol", "atol", "max_step", "initial_step", "output_interval", "max_rhs_calls"});
   const std::string method = solver.StringOr("method", "dopri5");
   if (method != "dopri5")
@@ -327,18 +246,18 @@ sim::Scenario LoadScenario(const fs::path& file) {
   s.solver.max_rhs_calls = static_cast<long>(max_rhs_calls);
 
   if (r.Has("sampling")) {
-    const Reader sampling = r.Object("sampling");
+    const Value sampling = r.At("sampling");
     sampling.OnlyKeys({"max_spacing"});
     s.sample_spacing = sampling.Number("max_spacing");
   }
   if (r.Has("step_metrics")) {
-    const Reader m = r.Object("step_metrics");
+    const Value m = r.At("step_metrics");
     m.OnlyKeys({"band_fraction"});
     s.band_fraction = m.Number("band_fraction");
   }
   if (s.metrics == sim::MetricsKind::kTracking) {
     Require(r.Has("disturbance"), r.where(), "a tracking scenario needs a 'disturbance' (its window sets the metrics)");
-    const Reader m = r.Object("tracking_metrics");
+    const Value m = r.At("tracking_metrics");
     m.OnlyKeys({"pre_window", "hold", "threshold_sigmas"});
     s.tracking.wind_on = s.wind.t_on;
     s.tracking.wind_off = s.wind.t_off;
@@ -348,17 +267,17 @@ sim::Scenario LoadScenario(const fs::path& file) {
   }
   if (s.metrics == sim::MetricsKind::kSweep) {
     Require(r.Has("disturbance"), r.where(), "a sweep scenario needs a 'disturbance' (timing and r_cp)");
-    const Reader sw = r.Object("sweep");
+    const Value sw = r.At("sweep");
     sw.OnlyKeys({"horizontal_force", "vertical_force", "azimuth_step_deg", "events", "thresholds",
                  "saturation_level"});
     s.sweep_horizontal_force = sw.Number("horizontal_force");
     s.sweep_vertical_force = sw.Number("vertical_force");
     s.azimuth_step_deg = sw.Number("azimuth_step_deg");
-    const Reader ev = sw.Object("events");
+    const Value ev = sw.At("events");
     ev.OnlyKeys({"excursion_deg", "rate_rp"});
     s.event_excursion_deg = ev.Number("excursion_deg");
     s.event_rate_rp = ev.Number("rate_rp");
-    const Reader th = sw.Object("thresholds");
+    const Value th = sw.At("thresholds");
     th.OnlyKeys({"safe_excursion_deg", "flip_excursion_deg", "rate_limit", "saturation_pct", "recovery_window",
                  "recovery_excursion_deg", "recovery_rate"});
     auto& t = s.d3.thresholds;
@@ -403,8 +322,8 @@ sim::Scenario ResolveScenario(std::string_view arg) {
 }
 
 sim::ParameterSet LoadParameterSet(const fs::path& file) {
-  const json j = ReadJson(file);
-  const Reader r(j, file.string());
+  const json::Json j = json::ReadFile(file);
+  const Value r = Root(j, file);
   r.OnlyKeys({"controller", "name", "source", "notes", "parameters"});
   r.DocumentationStrings();
   // The controller and the parameter names go to the registry as Printable: its messages echo them, and text
@@ -417,15 +336,16 @@ sim::ParameterSet LoadParameterSet(const fs::path& file) {
       throw InvalidInput(fmt::format("{}: {}", file.string(), e.what()));
     }
   }();
-  const Reader params = r.Object("parameters");
+  const Value params = r.At("parameters");
   std::vector<std::pair<std::string, double>> values;
-  for (const auto& [key, value] : params.raw().items()) {
+  for (const auto& [key, value] : params.RequireObject().raw().items()) {
     if (!value.is_number())
-      throw InvalidInput(fmt::format("{}: parameter '{}' must be a number", file.string(), Printable(key)));
+      throw InvalidInput(fmt::format("{}: parameter '{}' must be a number, got {}", file.string(), Printable(key),
+                                     json::Echo(value)));
     values.emplace_back(Printable(key), value.get<double>());
   }
   sim::ParameterSet set = sim::MakeParameterSet(kind, values, file.string());
-  set.name = r.NameOr("name", file.stem().string());
+  set.name = NameOr(r, "name", file.stem().string());
   set.source = r.StringOr("source", file.string());
   return set;
 }
@@ -453,11 +373,11 @@ sim::ParameterSet ResolveParameterSet(std::string_view arg) {
 }
 
 void SaveParameterSet(const sim::ParameterSet& set, const fs::path& file) {
-  json j;
+  json::Json j;
   j["controller"] = std::string(set.controller_name());
   j["name"] = set.name;
   if (!set.source.empty()) j["source"] = set.source;
-  json params = json::object();
+  json::Json params = json::Json::object();
   const auto names = sim::ParameterNames(set.Of());
   for (std::size_t i = 0; i < names.size(); ++i) params[names[i]] = set.values.at(i);
   j["parameters"] = params;

@@ -16,13 +16,11 @@
 
 #include "qtune/core/error.h"
 #include "qtune/core/text.h"
-#include "qtune/io/data.h"
-#include "qtune/io/json.h"
+#include "qtune/json/reader.h"
 
 namespace qtune::study {
 namespace {
 
-using nlohmann::json;
 
 constexpr std::size_t kMaxListLength = 10'000;
 constexpr double kMaxRuns = 1e7;
@@ -30,90 +28,39 @@ constexpr long kMaxBudget = 1'000'000'000;
 constexpr int kMaxPopulation = 1'000'000;
 constexpr std::uint64_t kMaxSeed = static_cast<std::uint64_t>(std::numeric_limits<std::int64_t>::max());
 
-// A value echoed in a message, cut to a readable length.
-std::string Echo(const json& v) {
-  std::string s = v.dump();
-  if (s.size() > 60) s = s.substr(0, 57) + "...";
-  return s;
-}
+using qtune::json::Echo;
+using qtune::json::Value;
 
-void OnlyKeys(const json& j, const std::string& where, std::initializer_list<std::string_view> allowed) {
-  for (const auto& [key, value] : j.items()) {
-    if (std::find(allowed.begin(), allowed.end(), key) == allowed.end())
-      throw InvalidInput(fmt::format("{}: unknown key '{}' (expected one of: {})", where, Printable(key),
-                                     fmt::join(allowed, ", ")));
-  }
-}
-
-std::string NameString(const json& v, const std::string& where) {
-  if (!v.is_string()) throw InvalidInput(fmt::format("{}: expected a string, got {}", where, Echo(v)));
-  const std::string s = v.get<std::string>();
-  if (s.empty()) throw InvalidInput(fmt::format("{}: must not be empty", where));
-  if (s.size() > 200) throw InvalidInput(fmt::format("{}: longer than 200 characters", where));
-  for (unsigned char c : s) {
-    if (c < 0x20 || c == 0x7f) throw InvalidInput(fmt::format("{}: contains a control character", where));
-  }
-  return s;
-}
-
-// A whole number in [lo, hi] (JSON integers only: 600.0 or 6e2 is not a count).
-long long Integer(const json& v, const std::string& where, long long lo, long long hi) {
-  if (v.is_number_unsigned()) {
-    const auto u = v.get<std::uint64_t>();
-    if (u > static_cast<std::uint64_t>(hi))
-      throw InvalidInput(fmt::format("{}: must be an integer in [{}, {}], got {}", where, lo, hi, Echo(v)));
-    const auto x = static_cast<long long>(u);
-    if (x < lo) throw InvalidInput(fmt::format("{}: must be an integer in [{}, {}], got {}", where, lo, hi, Echo(v)));
-    return x;
-  }
-  if (v.is_number_integer()) {
-    const auto x = v.get<long long>();
-    if (x < lo || x > hi)
-      throw InvalidInput(fmt::format("{}: must be an integer in [{}, {}], got {}", where, lo, hi, Echo(v)));
-    return x;
-  }
-  throw InvalidInput(fmt::format("{}: must be an integer in [{}, {}], got {}", where, lo, hi, Echo(v)));
-}
-
-const json& NonEmptyList(const json& j, const std::string& key, const std::string& where) {
-  if (!j.contains(key)) throw InvalidInput(fmt::format("{}: missing key '{}'", where, key));
-  const json& v = j.at(key);
-  if (!v.is_array()) throw InvalidInput(fmt::format("{}: '{}' must be a list, got {}", where, key, Echo(v)));
-  if (v.empty()) throw InvalidInput(fmt::format("{}: '{}' is empty", where, key));
-  if (v.size() > kMaxListLength)
-    throw InvalidInput(fmt::format("{}: '{}' has {} entries, more than {}", where, key, v.size(), kMaxListLength));
-  return v;
-}
+// A name in a specification (a problem, an optimizer, a label): it is printed in tables and file names.
+std::string NameString(const Value& v) { return v.AsName(200); }
 
 // The entries of `list_key` ("problems", "optimizers"): each a name, or an object {KIND: NAME, EXTRA: N,
 // "label": L} (KIND "problem" or "optimizer"); labels default to the names and must be distinct. `read_extra`
 // reads the EXTRA key (a budget, a population) into the entry.
 template <class Entry, class ReadExtra>
-std::vector<Entry> ParseEntries(const json& j, const std::string& source, const char* list_key, const char* kind,
-                                const char* extra_key, const char* article, ReadExtra read_extra) {
+std::vector<Entry> ParseEntries(const Value& spec, const char* list_key, const char* kind, const char* extra_key,
+                                const char* article, ReadExtra read_extra) {
   std::vector<Entry> entries;
   std::set<std::string> labels;
-  const json& list = NonEmptyList(j, list_key, source);
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const std::string where = fmt::format("{}: {}[{}]", source, list_key, i);
-    const json& v = list[i];
+  const Value list = spec.At(list_key);
+  const std::size_t n = list.ArraySize(kMaxListLength);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Value v = list.Element(i);
     Entry e;
-    if (v.is_string()) {
-      e.name = NameString(v, where);
-    } else if (v.is_object()) {
-      OnlyKeys(v, where, {kind, extra_key, "label"});
-      if (!v.contains(kind)) throw InvalidInput(fmt::format("{}: missing key '{}'", where, kind));
-      e.name = NameString(v.at(kind), where + "." + kind);
-      if (v.contains(extra_key)) read_extra(v.at(extra_key), where + "." + extra_key, &e);
-      if (v.contains("label")) e.label = NameString(v.at("label"), where + ".label");
+    if (v.IsString()) {
+      e.name = NameString(v);
+    } else if (v.IsObject()) {
+      v.OnlyKeys({kind, extra_key, "label"});
+      e.name = NameString(v.At(kind));
+      if (v.Contains(extra_key)) read_extra(v.At(extra_key), &e);
+      if (v.Contains("label")) e.label = NameString(v.At("label"));
     } else {
-      throw InvalidInput(fmt::format("{}: expected {} {} name or an object {{\"{}\": NAME, ...}}, got {}", where,
-                                     article, kind, kind, Echo(v)));
+      v.Fail(fmt::format("expected {} {} name or an object {{\"{}\": NAME, ...}}, got {}", article, kind, kind,
+                         Echo(v.raw())));
     }
     if (e.label.empty()) e.label = e.name;
     if (!labels.insert(e.label).second)
-      throw InvalidInput(fmt::format("{}: {} '{}' is listed twice (give each entry a distinct \"label\")", where,
-                                     kind, e.label));
+      v.Fail(fmt::format("{} '{}' is listed twice (give each entry a distinct \"label\")", kind, e.label));
     entries.push_back(std::move(e));
   }
   return entries;
@@ -121,7 +68,7 @@ std::vector<Entry> ParseEntries(const json& j, const std::string& source, const 
 
 // The canonical form that identifies a study: nlohmann's objects are sorted maps, so dump() sorts keys; no
 // white space, numbers in their shortest round-trip form.
-std::string Canonical(const json& j) { return j.dump(-1, ' ', false, json::error_handler_t::strict); }
+std::string Canonical(const json::Json& j) { return j.dump(-1, ' ', false, json::Json::error_handler_t::strict); }
 
 }  // namespace
 
@@ -137,82 +84,63 @@ std::string Sha256Hex(std::string_view bytes) {
 }
 
 StudySpec ParseStudySpec(const std::string& text, const std::string& source) {
-  const json j = io::ParseJsonStrict(text, source);
-  if (!j.is_object()) throw InvalidInput(fmt::format("{}: a study specification is a JSON object", source));
-  OnlyKeys(j, source, {"name", "description", "problems", "optimizers", "seeds", "budget", "population", "targets"});
+  const json::Json j = json::ParseStrict(text, source);
+  const Value spec(j, source);
+  if (!spec.IsObject()) spec.Fail("a study specification is a JSON object");
+  spec.OnlyKeys({"name", "description", "problems", "optimizers", "seeds", "budget", "population", "targets"});
   StudySpec s;
   s.text = text;
   s.sha256 = Sha256Hex(Canonical(j));
-  if (!j.contains("name")) throw InvalidInput(fmt::format("{}: missing key 'name'", source));
-  s.name = NameString(j.at("name"), source + ": 'name'");
-  if (j.contains("description") && !j.at("description").is_string())
-    throw InvalidInput(fmt::format("{}: 'description' must be a string", source));
-  if (j.contains("budget")) s.budget = Integer(j.at("budget"), source + ": 'budget'", 1, kMaxBudget);
-  if (j.contains("population"))
-    s.population = static_cast<int>(Integer(j.at("population"), source + ": 'population'", 2, kMaxPopulation));
+  s.name = NameString(spec.At("name"));
+  if (spec.Contains("description")) (void)spec.String("description");
+  if (spec.Contains("budget")) s.budget = spec.Integer("budget", 1, kMaxBudget);
+  if (spec.Contains("population")) s.population = static_cast<int>(spec.Integer("population", 2, kMaxPopulation));
 
-  s.problems = ParseEntries<ProblemEntry>(j, source, "problems", "problem", "budget", "a",
-                                         [](const json& v, const std::string& where, ProblemEntry* e) {
-                                           e->budget = Integer(v, where, 1, kMaxBudget);
-                                         });
-  s.optimizers = ParseEntries<OptimizerEntry>(
-      j, source, "optimizers", "optimizer", "population", "an",
-      [](const json& v, const std::string& where, OptimizerEntry* e) {
-        e->population = static_cast<int>(Integer(v, where, 2, kMaxPopulation));
-      });
+  s.problems = ParseEntries<ProblemEntry>(spec, "problems", "problem", "budget", "a",
+                                         [](const Value& v, ProblemEntry* e) { e->budget = v.AsInteger(1, kMaxBudget); });
+  s.optimizers = ParseEntries<OptimizerEntry>(spec, "optimizers", "optimizer", "population", "an",
+                                             [](const Value& v, OptimizerEntry* e) {
+                                               e->population = static_cast<int>(v.AsInteger(2, kMaxPopulation));
+                                             });
 
-  if (!j.contains("seeds")) throw InvalidInput(fmt::format("{}: missing key 'seeds'", source));
-  const json& seeds = j.at("seeds");
-  if (seeds.is_object()) {
-    OnlyKeys(seeds, source + ": seeds", {"count", "first"});
-    if (!seeds.contains("count")) throw InvalidInput(fmt::format("{}: seeds: missing key 'count'", source));
-    const long long count = Integer(seeds.at("count"), source + ": seeds.count", 1, kMaxListLength);
-    const long long first =
-        seeds.contains("first") ? Integer(seeds.at("first"), source + ": seeds.first", 0, static_cast<long long>(kMaxSeed)) : 0;
+  const Value seeds = spec.At("seeds");
+  const auto max_seed = static_cast<long long>(kMaxSeed);
+  if (seeds.IsObject()) {
+    seeds.OnlyKeys({"count", "first"});
+    const long long count = seeds.Integer("count", 1, kMaxListLength);
+    const long long first = seeds.Contains("first") ? seeds.Integer("first", 0, max_seed) : 0;
     if (static_cast<std::uint64_t>(first) > kMaxSeed - static_cast<std::uint64_t>(count - 1))
-      throw InvalidInput(fmt::format("{}: seeds: first + count - 1 exceeds {}", source, kMaxSeed));
+      seeds.Fail(fmt::format("first + count - 1 exceeds {}", kMaxSeed));
     for (long long k = 0; k < count; ++k) s.seeds.push_back(static_cast<std::uint64_t>(first + k));
-  } else if (seeds.is_array()) {
-    const json& list = NonEmptyList(j, "seeds", source);
+  } else if (seeds.IsArray()) {
+    const std::size_t n = seeds.ArraySize(kMaxListLength);
     std::set<std::uint64_t> seen;
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const auto seed = static_cast<std::uint64_t>(
-          Integer(list[i], fmt::format("{}: seeds[{}]", source, i), 0, static_cast<long long>(kMaxSeed)));
-      if (!seen.insert(seed).second)
-        throw InvalidInput(fmt::format("{}: seeds[{}]: seed {} is listed twice", source, i, seed));
+    for (std::size_t i = 0; i < n; ++i) {
+      const Value v = seeds.Element(i);
+      const auto seed = static_cast<std::uint64_t>(v.AsInteger(0, max_seed));
+      if (!seen.insert(seed).second) v.Fail(fmt::format("seed {} is listed twice", seed));
       s.seeds.push_back(seed);
     }
   } else {
-    throw InvalidInput(fmt::format(
-        "{}: 'seeds' must be a list of distinct integers >= 0 or {{\"count\": N, \"first\": S}}, got {}", source,
-        Echo(seeds)));
+    seeds.Fail(fmt::format("must be a list of distinct integers >= 0 or {{\"count\": N, \"first\": S}}, got {}",
+                           Echo(seeds.raw())));
   }
   const double runs = static_cast<double>(s.problems.size()) * static_cast<double>(s.optimizers.size()) *
                       static_cast<double>(s.seeds.size());
-  if (runs > kMaxRuns)
-    throw InvalidInput(fmt::format("{}: {} runs exceed the limit of {}", source, runs, kMaxRuns));
+  if (runs > kMaxRuns) spec.Fail(fmt::format("{} runs exceed the limit of {}", runs, kMaxRuns));
 
-  if (j.contains("targets")) {
-    const json& t = j.at("targets");
-    if (!t.is_object())
-      throw InvalidInput(fmt::format("{}: 'targets' must be an object {{problem: [target, ...]}}", source));
-    for (const auto& item : t.items()) {
+  if (spec.Contains("targets")) {
+    const Value targets = spec.At("targets");
+    if (!targets.IsObject()) targets.Fail("must be an object {problem: [target, ...]}");
+    for (const auto& item : targets.raw().items()) {
       // Named, not a structured binding: clang before 16 cannot capture a binding in the lambda below.
       const std::string& key = item.key();
-      const json& list = item.value();
-      const std::string where = fmt::format("{}: targets.{}", source, Printable(key));
+      const Value list = targets.At(key);
       const bool known = std::any_of(s.problems.begin(), s.problems.end(),
                                      [&](const ProblemEntry& e) { return e.label == key; });
-      if (!known) throw InvalidInput(fmt::format("{}: no problem of the study is called '{}'", where,
-                                                      Printable(key)));
-      if (!list.is_array() || list.empty() || list.size() > kMaxListLength)
-        throw InvalidInput(fmt::format("{}: expected a non-empty list of at most {} numbers", where, kMaxListLength));
-      std::vector<double> values;
-      for (const json& v : list) {
-        if (!v.is_number()) throw InvalidInput(fmt::format("{}: expected numbers, got {}", where, Echo(v)));
-        values.push_back(v.get<double>());
-        if (!std::isfinite(values.back())) throw InvalidInput(fmt::format("{}: targets must be finite", where));
-      }
+      if (!known) list.Fail(fmt::format("no problem of the study is called '{}'", Printable(key)));
+      (void)list.ArraySize(kMaxListLength);
+      std::vector<double> values = list.AsNumbers();
       std::sort(values.begin(), values.end());
       values.erase(std::unique(values.begin(), values.end()), values.end());
       s.targets[key] = std::move(values);
@@ -222,7 +150,7 @@ StudySpec ParseStudySpec(const std::string& text, const std::string& source) {
 }
 
 StudySpec LoadStudySpec(const std::filesystem::path& file) {
-  return ParseStudySpec(io::ReadInputFile(file, file.string()), file.string());
+  return ParseStudySpec(json::ReadInputFile(file, file.string()), file.string());
 }
 
 PreparedStudy::PreparedStudy(StudySpec spec, const Catalog& catalog) : spec_(std::move(spec)) {

@@ -1,6 +1,6 @@
 // Reading qtune's data files: plant parameters, scenarios and controller parameter sets (JSON), and finding the
 // shipped data directory. Every malformed, incomplete or out-of-range file throws qtune::InvalidInput with a
-// one-line message that names the file and the offending key.
+// one-line message that names the file and the JSON path of the offending key (qtune/json/reader.h reads them).
 #pragma once
 
 #include <filesystem>
@@ -25,12 +25,6 @@ std::vector<std::filesystem::path> DataDirCandidates();
 // lib/cmake/qtune/qtune_package_data_dir.cc), with <prefix>/share/qtune/data of the prefix the package was found
 // in: so an embedding program finds the data of a relocated install with no configuration.
 void SetPackageDataDir(const char* dir);
-
-// The whole text of an input file, for every reader of qtune's inputs. `label` prefixes the messages (e.g. the
-// option name). A directory, an unopenable file, or more than kMaxInputBytes (a device such as /dev/zero) is
-// qtune::InvalidInput; pipes (/dev/stdin, <(...)) are read like files.
-inline constexpr std::size_t kMaxInputBytes = 64u << 20;
-std::string ReadInputFile(const std::filesystem::path& file, std::string_view label);
 
 // data/plant/table2.json format: mass, gravity, inertia[3], rotor_inertia, arm_length, thrust_coefficient,
 // drag_coefficient, translational_damping[3], rotational_damping[3], u1_max, u23_max, u4_max (SI units).
