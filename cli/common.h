@@ -62,6 +62,13 @@ inline CLI::Validator NonEmpty() {
                         "PATH");
 }
 // Limits of the integer options: a budget or a seed past them is a typo, not a study.
+// The registered controllers ("pid, lqr, hinf, smc or so3"), for --help texts: they list what is there.
+inline std::string ControllerChoices() {
+  const std::vector<std::string> names = sim::ControllerNames();
+  if (names.size() < 2) return fmt::format("{}", fmt::join(names, ""));
+  return fmt::format("{} or {}", fmt::join(names.begin(), names.end() - 1, ", "), names.back());
+}
+
 inline constexpr long long kMaxBudget = 1'000'000'000;
 inline constexpr long long kMaxSeed = 9'223'372'036'854'775'807;  // the largest long
 inline constexpr long long kMaxThreads = 1024;

@@ -118,7 +118,7 @@ int RunEnvelope(EnvelopeCliOptions o) {
 Run SetupEnvelope(CLI::App& app) {
   auto o = std::make_shared<EnvelopeCliOptions>();
   CLI::App* sub = app.add_subcommand("envelope", "Flip-robustness envelope: critical D3 disturbance scale per azimuth");
-  sub->add_option("--controller", o->controller, "pid, lqr, hinf or smc (default: the controller of --params)")
+  sub->add_option("--controller", o->controller, ControllerChoices() + " (default: the controller of --params)")
       ->check(NonEmpty());
   sub->add_option("--params", o->params, "Parameter file or published set")->required()->check(NonEmpty());
   sub->add_option("--scenario", o->scenario, "d3 or a sweep scenario file")->capture_default_str()->check(NonEmpty());

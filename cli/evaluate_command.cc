@@ -85,7 +85,7 @@ Run SetupEvaluate(CLI::App& app) {
   auto o = std::make_shared<EvaluateOptions>();
   CLI::App* sub = app.add_subcommand("evaluate", "Simulate one parameter set on S1, D1 or D2 and print its metrics");
   sub->add_option("--controller", o->controller,
-                  "Inner controller: pid, lqr, hinf or smc (default: the controller of --params; if given, it must match)")
+                  "Inner controller: " + ControllerChoices() + " (default: the controller of --params; if given, it must match)")
       ->check(NonEmpty());
   sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--scenario", o->scenario, "s1, d1, d2, or a scenario file")->check(NonEmpty())->required();

@@ -30,8 +30,12 @@ int RunList(bool data_dir_only) {
     const problems::ObjectiveSpec spec = problems::ResolveObjective(name);
     fmt::print("  {:<14} on {:<10} {}\n", name, spec.scenario, spec.description);
   }
-  fmt::print("optimizers (--optimizer; pipelines GLOBAL+REFINER, e.g. pso+bobyqa):\n  {}\n",
-             fmt::join(solvers::SolverNames(), " "));
+  fmt::print("optimizers (--optimizer; pipelines GLOBAL+REFINER, e.g. pso+bobyqa):\n");
+  for (const solvers::OptimizerDescriptor* d : solvers::Optimizers()) {
+    const bool refiner = d->role == solvers::OptimizerDescriptor::Role::kRefiner;
+    const std::string aliases = d->aliases.empty() ? "" : fmt::format(" (or {})", fmt::join(d->aliases, ", "));
+    fmt::print("  {:<18} {:<7} {}{}\n", d->name, refiner ? "refiner" : "global", d->description, aliases);
+  }
   fmt::print("scenarios (--scenario):\n");
   for (const auto& name : io::ShippedScenarioNames()) {
     const sim::Scenario s = io::ShippedScenario(name);

@@ -136,7 +136,8 @@ Run SetupOptimize(CLI::App& app) {
   auto o = std::make_shared<OptimizeOptions>();
   CLI::App* sub = app.add_subcommand("optimize", "Tune a controller configuration (or minimize a test function)");
   AddProblemOptions(sub, &o->controller, &o->objective, &o->scenario, &o->problem);
-  sub->add_option("--optimizer", o->optimizer, "rcga, pso, ... (qtune list)")->check(NonEmpty())->required();
+  sub->add_option("--optimizer", o->optimizer,
+                  fmt::format("{}, or GLOBAL+REFINER (qtune list describes them)", fmt::join(solvers::SolverNames(), ", ")))->check(NonEmpty())->required();
   sub->add_option("--budget", o->budget, "Evaluations (default: Sec. 2.5.3, 600; 300 for hinf)")
       ->check(IntegerIn(1, kMaxBudget));
   sub->add_option("--seed", o->seed, "Random seed")->capture_default_str()->check(IntegerIn(0, kMaxSeed));

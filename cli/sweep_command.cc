@@ -101,7 +101,7 @@ Run SetupSweep(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
   CLI::App* sub = app.add_subcommand("sweep", "Run the D3 azimuth sweep of a disturbance moment (Sec. 2.8)");
   sub->add_option("--controller", o->controller,
-                  "Inner controller: pid, lqr, hinf or smc (default: the controller of --params; if given, it must match)")
+                  "Inner controller: " + ControllerChoices() + " (default: the controller of --params; if given, it must match)")
       ->check(NonEmpty());
   sub->add_option("--params", o->params, "Parameter file, or a published set (qtune list)")->check(NonEmpty())->required();
   sub->add_option("--azimuth-step", o->azimuth_step, "Azimuth grid step [deg], must divide 360 (default: 15)")

@@ -30,20 +30,21 @@ struct AlgorithmInfo {
   const char* name;  // qtune name
   nlopt_algorithm nlopt;
   bool global;
+  const char* description;  // the header's table, one line
 };
 
 // Globals first; the order of NloptAlgorithmNames().
 constexpr std::array<AlgorithmInfo, 10> kAlgorithms = {{
-    {NloptAlgorithm::kCrs2, "crs2", NLOPT_GN_CRS2_LM, true},
-    {NloptAlgorithm::kIsres, "isres", NLOPT_GN_ISRES, true},
-    {NloptAlgorithm::kEsch, "esch", NLOPT_GN_ESCH, true},
-    {NloptAlgorithm::kDirectL, "direct-l", NLOPT_GN_DIRECT_L, true},
-    {NloptAlgorithm::kMlsl, "mlsl", NLOPT_G_MLSL_LDS, true},
-    {NloptAlgorithm::kBobyqa, "bobyqa", NLOPT_LN_BOBYQA, false},
-    {NloptAlgorithm::kSbplx, "sbplx", NLOPT_LN_SBPLX, false},
-    {NloptAlgorithm::kNelderMead, "neldermead", NLOPT_LN_NELDERMEAD, false},
-    {NloptAlgorithm::kCobyla, "cobyla", NLOPT_LN_COBYLA, false},
-    {NloptAlgorithm::kPraxis, "praxis", NLOPT_LN_PRAXIS, false},
+    {NloptAlgorithm::kCrs2, "crs2", NLOPT_GN_CRS2_LM, true, "controlled random search with local mutation"},
+    {NloptAlgorithm::kIsres, "isres", NLOPT_GN_ISRES, true, "improved stochastic ranking evolution strategy"},
+    {NloptAlgorithm::kEsch, "esch", NLOPT_GN_ESCH, true, "evolutionary algorithm (da Silva Santos et al.)"},
+    {NloptAlgorithm::kDirectL, "direct-l", NLOPT_GN_DIRECT_L, true, "locally biased DIRECT (deterministic)"},
+    {NloptAlgorithm::kMlsl, "mlsl", NLOPT_G_MLSL_LDS, true, "multi-level single linkage, Sobol points, BOBYQA"},
+    {NloptAlgorithm::kBobyqa, "bobyqa", NLOPT_LN_BOBYQA, false, "BOBYQA quadratic trust region (Powell)"},
+    {NloptAlgorithm::kSbplx, "sbplx", NLOPT_LN_SBPLX, false, "subplex, Nelder-Mead on subspaces (Rowan)"},
+    {NloptAlgorithm::kNelderMead, "neldermead", NLOPT_LN_NELDERMEAD, false, "Nelder-Mead simplex"},
+    {NloptAlgorithm::kCobyla, "cobyla", NLOPT_LN_COBYLA, false, "COBYLA linear trust region (Powell)"},
+    {NloptAlgorithm::kPraxis, "praxis", NLOPT_LN_PRAXIS, false, "principal-axis method (Brent)"},
 }};
 
 const AlgorithmInfo& Info(NloptAlgorithm a) {
@@ -178,6 +179,12 @@ std::vector<std::string> NloptAlgorithmNames() {
   std::vector<std::string> names;
   for (const AlgorithmInfo& info : kAlgorithms) names.emplace_back(info.name);
   return names;
+}
+
+std::vector<NloptAlgorithmInfo> NloptAlgorithms() {
+  std::vector<NloptAlgorithmInfo> out;
+  for (const AlgorithmInfo& info : kAlgorithms) out.push_back({info.name, !info.global, info.description});
+  return out;
 }
 
 std::unique_ptr<opt::Solver> MakeNloptSolver(std::string_view name) {

@@ -143,5 +143,13 @@ std::unique_ptr<opt::Solver> MakeNloptSolver(std::string_view name);
 // The qtune names, globals first: crs2, isres, esch, direct-l, mlsl, bobyqa, sbplx, neldermead, cobyla,
 // praxis.
 std::vector<std::string> NloptAlgorithmNames();
+// The table above, for the optimizer registry: the qtune name, whether it is a local algorithm (a refiner in a
+// pipeline), and a one-line description.
+struct NloptAlgorithmInfo {
+  std::string_view name;
+  bool local = false;
+  std::string_view description;
+};
+std::vector<NloptAlgorithmInfo> NloptAlgorithms();
 
 }  // namespace qtune::solvers
