@@ -61,6 +61,9 @@ struct BoundObjective::Accessor {
   std::function<std::optional<double>(const sim::StepEvaluation&)> step;
   std::function<std::optional<double>(const sim::TrackingEvaluation&)> tracking;
   std::function<std::optional<double>(const sim::SweepEvaluation&)> sweep;
+  // Set for a metric the scenario kind reports but never defines (always null): an objective on it could only
+  // ever score its 'undefined' value, so naming it is an error, with this reason.
+  const char* never_defined = nullptr;
 };
 
 namespace {
@@ -90,6 +93,10 @@ std::vector<Accessor> BuildCatalogue() {
   response("attitude", [](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.attitude; });
   // evaluate reports no aggregate steady-state error (it is per channel)
   std::erase_if(c, [](const Accessor& a) { return a.name == "position.sse" || a.name == "attitude.sse"; });
+  for (Accessor& a : c) {
+    if (a.name == "channels.phi.overshoot_pct" || a.name == "channels.theta.overshoot_pct")
+      a.never_defined = "roll and pitch have no overshoot (their reference does not step: docs/model.md section 4.2)";
+  }
   step("omega_rms", [](const sim::StepEvaluation& e) { return Defined(e.omega_rms); });
   step("saturation_pct", [](const sim::StepEvaluation& e) { return Defined(e.saturation_pct); });
   step("effort", [](const sim::StepEvaluation& e) { return Defined(e.effort); });
@@ -156,7 +163,11 @@ std::string_view KindName(sim::MetricsKind kind) {
 
 const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenario, std::string_view objective) {
   for (const auto& a : Catalogue()) {
-    if (a.kind == scenario.metrics && a.name == name) return &a;
+    if (a.kind != scenario.metrics || a.name != name) continue;
+    if (a.never_defined)
+      throw InvalidInput(fmt::format("objective {}: metric '{}' is never defined on {} scenarios: {}", objective,
+                                     name, KindName(scenario.metrics), a.never_defined));
+    return &a;
   }
   throw InvalidInput(fmt::format("objective {}: scenario {} ({}) reports no metric '{}' (it reports {})", objective,
                                  scenario.name, KindName(scenario.metrics), Printable(name),
@@ -168,7 +179,7 @@ const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenari
 std::vector<std::string> MetricNames(sim::MetricsKind kind) {
   std::vector<std::string> names;
   for (const auto& a : Catalogue()) {
-    if (a.kind == kind) names.push_back(a.name);
+    if (a.kind == kind && !a.never_defined) names.push_back(a.name);
   }
   return names;
 }

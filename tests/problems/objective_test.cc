@@ -164,6 +164,11 @@ TEST(Objective, FilesAreStrict) {
            {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "summary.worst_tilt_deg",
                 "weight": 1}], "failure_penalty": 1})", "reports no metric 'summary.worst_tilt_deg'"},
            {R"({"kind": "j", "scenario": "s1-tuning", "terms": []})", "unknown key 'terms'"},
+           // Reported, but always null on a step scenario: an objective on it would score a constant.
+           {R"({"kind": "weighted_sum", "scenario": "s1", "terms": [{"metric": "channels.phi.overshoot_pct",
+                "weight": 1}], "failure_penalty": 1})", "'channels.phi.overshoot_pct' is never defined on step"},
+           {R"({"kind": "weighted_sum", "scenario": "d1", "penalties": [{"metric": "channels.theta.overshoot_pct",
+                "above": 1, "weight": 1}], "failure_penalty": 1})", "roll and pitch have no overshoot"},
        }) {
     const std::string m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_bad.json", c.text)); });
     EXPECT_NE(m.find(c.message), std::string::npos) << c.text << "\n -> " << m;
