@@ -4,11 +4,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <iomanip>
 #include <cmath>
 #include <cstdlib>
 #include <new>
+#include <utility>
 #include <vector>
 
 #include "../support/allocation_counter.h"
@@ -364,6 +366,84 @@ TEST(DormandPrince, SameStepStatisticsAsMatlabOde45) {
   EXPECT_EQ(r.stats.rejected, 2);
   EXPECT_EQ(r.stats.rhs_calls, 97);
   EXPECT_NEAR(y[0], 4.75 + 0.25 * std::exp(-20.0), 1e-4);  // x(t) = t/2 - 1/4 + e^(-2t)/4
+}
+
+// The rejection branch of the step control against ode45's rule, recomputed here from the right-hand-side
+// calls: after a first rejection of a step h_new = max(0.1, 0.8 (rtol/err)^(1/5)) h, after a further one
+// h_new = h / 2 (the rule of MATLAB's ode45.m, which lib/ode follows). y' = f(t) is a quadrature, so every
+// stage derivative is the logged value of f at the logged time, and err follows from Dormand & Prince's error
+// weights E = b - b* (ode45's E) without the integrator: err = |h| |sum E_i k_i| / max(|y|, |y_new|,
+// atol/rtol), with atol = rtol and |y| < 1 so that the denominator is 1. A narrow Gaussian bump makes the
+// steps that reach it fail: three first rejections (none at the 0.1 floor) and three halvings. Fails if the
+// rejection's safety factor (0.8), its exponent, the halving or the acceptance test err <= rtol changed.
+TEST(DormandPrince, RejectedStepsShrinkByOde45sRuleFromTheirError) {
+  constexpr double kTc = 5.0, kWidth = 0.05;
+  auto f = [](double t) { return std::exp(-((t - kTc) / kWidth) * ((t - kTc) / kWidth)); };
+  struct Call {
+    double t, dy;
+  };
+  std::vector<Call> calls;
+  std::vector<std::pair<double, double>> accepted;  // (t_begin, t_end) of each accepted step
+  Options o;
+  o.rtol = 1e-6;
+  o.atol = 1e-6;
+  Vec1 y;
+  y << 0.0;
+  const Result r = Integrate<1>(
+      [&](double t, const Vec1&, Vec1& dy) {
+        dy << f(t);
+        calls.push_back({t, dy[0]});
+      },
+      0.0, 10.0, y, o, [&](const DenseStep<1>& s) { accepted.emplace_back(s.t_begin(), s.t_end()); });
+  ASSERT_EQ(r.status, Status::kReachedEnd);
+  ASSERT_LT(std::fabs(y[0]), 1.0);  // the integral of the bump, 0.0886: atol/rtol = 1 is the error's scale
+  ASSERT_EQ(calls.size(), 1 + 6 * static_cast<std::size_t>(r.stats.steps + r.stats.rejected));
+  // Dormand & Prince 1980, E = b - b* (the 5th-order weights less the embedded 4th-order ones), as in ode45.
+  constexpr double kE[7] = {71.0 / 57600,      0.0,        -71.0 / 16695, 71.0 / 1920,
+                            -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
+  // Walk the attempts: each is six calls (the stages at t + c_i h, i = 2..7, the last at t + h); its first
+  // stage is the last call of the previous accepted attempt (FSAL), or the initial call.
+  double t = 0.0, k0 = calls[0].dy;
+  std::size_t next_accepted = 0;
+  int first_rejections = 0, unclamped = 0, further_rejections = 0;
+  bool rejected_before = false;  // in the current step
+  double predicted_h = 0.0;      // after a rejection: the h the rule gives for the next attempt
+  for (std::size_t a = 1; a + 6 <= calls.size(); a += 6) {
+    const double h = calls[a + 5].t - t;
+    SCOPED_TRACE(::testing::Message() << "attempt at t = " << t << ", h = " << h);
+    if (predicted_h > 0.0) {
+      EXPECT_NEAR(h, predicted_h, 1e-9 * predicted_h);
+    }
+    double sum = kE[0] * k0;
+    for (int i = 1; i < 7; ++i) sum += kE[i] * calls[a + i - 1].dy;
+    const double err = std::fabs(h) * std::fabs(sum);
+    const bool was_accepted = next_accepted < accepted.size() && accepted[next_accepted].first == t &&
+                              accepted[next_accepted].second == calls[a + 5].t;
+    EXPECT_EQ(was_accepted, err <= o.rtol) << "err " << err;
+    if (was_accepted) {
+      ++next_accepted;
+      t = calls[a + 5].t;
+      k0 = calls[a + 5].dy;
+      rejected_before = false;
+      predicted_h = 0.0;
+      continue;
+    }
+    if (!rejected_before) {
+      const double factor = 0.8 * std::pow(o.rtol / err, 0.2);
+      predicted_h = std::max(0.1, factor) * h;
+      ++first_rejections;
+      if (factor > 0.1) ++unclamped;
+    } else {
+      predicted_h = 0.5 * h;
+      ++further_rejections;
+    }
+    rejected_before = true;
+  }
+  EXPECT_EQ(next_accepted, accepted.size());
+  EXPECT_EQ(first_rejections + further_rejections, r.stats.rejected);
+  // Both branches are exercised, the first one above its 0.1 floor.
+  EXPECT_GE(unclamped, 2);
+  EXPECT_GE(further_rejections, 2);
 }
 
 }  // namespace
