@@ -1,11 +1,14 @@
 // What a user reads off an evaluation, against independent truth: the saturation duty on inputs constructed
-// on either side of the 98 % level (computed by hand).
+// on either side of the 98 % level (computed by hand), and the direction each D3 azimuth pushes the vehicle
+// (the moment r_cp x F_B of docs/model.md sections 1.10 and 3.4, F_B = [F_h cos a, F_h sin a, F_v]).
 #include "qtune/sim/evaluate.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <numbers>
 #include <utility>
 #include <vector>
 
@@ -47,6 +50,48 @@ TEST(Evaluate, SaturationDutyCountsTheTimeAtOrAboveNinetyEightPercentOfTheBound)
   const std::vector<double> zero(tr.size(), 0.0), ratio = {0.975, 0.975, 0.985, 0.985};
   const D3Signals signals{tr.t, zero, zero, zero, zero, zero, zero, zero, ratio};
   EXPECT_NEAR(Azimuth(signals, 0.0, true, d3.d3).saturation_pct, 100.0 * 5.0 / 35.0, 1e-9);
+}
+
+// Each D3 azimuth a pushes with the moment tau_B(a) = r_cp x F_B(a), F_B = [8 cos a, 8 sin a, -1] N at
+// r_cp = [0.08, 0.08, 0.05] m, which docs/model.md (section 1.10, decision 5) expands to
+// [-0.08 - 0.40 sin a, 0.08 + 0.40 cos a, 0.64 (sin a - cos a)] N m, a in radians. At a small scale of the
+// disturbance the closed loop is linear and, under the PID law (one gain set per axis, decoupled), each
+// attitude angle answers its own moment component only: the integral of phi over the window [15, 18] s is
+// c_x tau_x(a) with one c_x > 0 for every azimuth (a positive moment about x_B rolls the vehicle positive),
+// and likewise for theta and psi. Fails if the azimuth reaches the force in degrees or shifted by one 15 deg
+// grid step (both seeded), as under any mapping of the azimuth that breaks the proportionality: the
+// per-direction results would belong to other directions while the aggregates barely move.
+TEST(Evaluate, EachD3AzimuthPushesAlongItsMomentRcpCrossF) {
+  const model::QuadrotorParams plant = io::DefaultPlantParams();
+  const Scenario d3 = io::ShippedScenario("d3");
+  const AzimuthSimulator simulator(plant, io::ResolveParameterSet("pid-pso"), d3);
+  ASSERT_TRUE(simulator.ok());
+  constexpr double kScale = 0.01;  // small: the fit below holds to 2e-4 of its largest term
+  constexpr int kCount = 24;
+  std::array<Eigen::Vector3d, kCount> response, moment;
+  Trajectory tr;
+  for (int k = 0; k < kCount; ++k) {
+    const double deg = 15.0 * k, a = deg * std::numbers::pi / 180.0;
+    moment[k] = Eigen::Vector3d(-0.08 - 0.40 * std::sin(a), 0.08 + 0.40 * std::cos(a),
+                                0.64 * (std::sin(a) - std::cos(a)));
+    simulator.Run(deg, kScale, &tr);
+    for (int j = 0; j < 3; ++j) response[k][j] = Integral({tr.t, tr.x[model::kPhi + j]}, 15.0, 18.0);
+  }
+  const char* kAngle[3] = {"phi", "theta", "psi"};
+  for (int j = 0; j < 3; ++j) {
+    SCOPED_TRACE(kAngle[j]);
+    // Least squares for c_j over the 24 azimuths, then every azimuth against c_j tau_j(a).
+    double num = 0.0, den = 0.0, biggest = 0.0;
+    for (int k = 0; k < kCount; ++k) {
+      num += response[k][j] * moment[k][j];
+      den += moment[k][j] * moment[k][j];
+      biggest = std::max(biggest, std::fabs(moment[k][j]));
+    }
+    const double c = num / den;
+    EXPECT_GT(c, 0.0);
+    for (int k = 0; k < kCount; ++k)
+      EXPECT_NEAR(response[k][j], c * moment[k][j], 1e-3 * c * biggest) << "azimuth " << 15 * k << " deg";
+  }
 }
 
 }  // namespace
