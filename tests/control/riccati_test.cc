@@ -5,11 +5,13 @@
 #include <lapacke.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "qtune/core/error.h"
 
@@ -196,6 +198,66 @@ TEST(CareTest, OptionsGiveTheSameSolution) {
   EXPECT_LE(ref.residual, c.residual);  // refinement only keeps steps that lower the residual
   EXPECT_GT(ref.rcond, 1e-6);
   EXPECT_LE(ref.rcond, 1.0);
+}
+
+// The relative residual of riccati.h's CareResult::residual, ||A'X + XA - XGX + Q||_F / max(1, ||A'X||_F +
+// ||XA||_F + ||XGX||_F + ||Q||_F), computed here in long double (64-bit mantissa) from the returned X, so
+// that residuals near 1e-16 are measured, not rounded: independent of the library's own double computation.
+long double ResidualInLongDouble(const MatrixXd& A, const MatrixXd& G, const MatrixXd& Q, const MatrixXd& X) {
+  using MatrixXld = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  const MatrixXld a = A.cast<long double>(), g = G.cast<long double>(), q = Q.cast<long double>(),
+                  x = X.cast<long double>();
+  const MatrixXld atx = a.transpose() * x, xa = x * a, xgx = x * g * x;
+  const long double scale = atx.norm() + xa.norm() + xgx.norm() + q.norm();
+  return (atx + xa - xgx + q).norm() / std::max<long double>(1.0L, scale);
+}
+
+// Two ill-conditioned CAREs of the CAREX collection (P. Benner, A. J. Laub & V. Mehrmann, "A collection of
+// benchmark examples for the numerical solution of algebraic Riccati equations I: continuous-time case", TU
+// Chemnitz-Zwickau, 1995; carex.m), at the collection's default parameters: the Schur method alone leaves a
+// relative residual above 1e-15 and the Newton-Kleinman refinement brings it under (measured in long double
+// above). Example 9, A = [0 d; 0 0], G = [0 0; 0 1], Q = I, d = 1e6, also has the closed-form solution
+// X = [s/d 1; 1 s], s = sqrt(1 + 2d). Fails if the refinement is switched off (the solver's status and
+// max_residual would not notice: both residuals are far under 1e-6).
+TEST(CareTest, NewtonRefinementBringsIllConditionedCarexResidualsUnder1e15) {
+  struct Case {
+    const char* name;
+    MatrixXd A, G, Q;
+    MatrixXd exact;  // empty: no closed form
+  };
+  std::vector<Case> cases;
+  {
+    const double d = 1e6, s = std::sqrt(1.0 + 2.0 * d);  // carex(9)
+    MatrixXd A(2, 2), G(2, 2), X(2, 2);
+    A << 0, d, 0, 0;
+    G << 0, 0, 0, 1;
+    X << s / d, 1, 1, s;
+    cases.push_back({"carex 9", A, G, MatrixXd::Identity(2, 2), X});
+  }
+  {
+    const double d = 1e-6;  // carex(13)
+    MatrixXd A(4, 4), B(4, 1);
+    A << 0, 0.4, 0, 0, 0, 0, 0.345, 0, 0, -0.524 / d, -0.465 / d, 0.262 / d, 0, 0, 0, -1 / d;
+    B << 0, 0, 0, 1 / d;
+    const MatrixXd Q = Eigen::Vector4d(1, 0, 1, 0).asDiagonal();
+    cases.push_back({"carex 13", A, B * B.transpose(), Q, MatrixXd()});
+  }
+  CareOptions schur_only;
+  schur_only.max_newton_steps = 0;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    // Schur alone: 3.3e-15 (carex 9) and 8.5e-11 (carex 13); refined: 6.3e-17 and 8.8e-17.
+    const CareResult plain = SolveCareGeneral(c.A, c.G, c.Q, schur_only);
+    ASSERT_EQ(plain.status, CareStatus::kOk);
+    EXPECT_GT(ResidualInLongDouble(c.A, c.G, c.Q, plain.X), 1e-15L);  // the case needs the refinement
+    const CareResult refined = SolveCareGeneral(c.A, c.G, c.Q);
+    ASSERT_EQ(refined.status, CareStatus::kOk);
+    EXPECT_LE(ResidualInLongDouble(c.A, c.G, c.Q, refined.X), 1e-15L);
+    // Against the closed form: the refined X to rounding (the Schur one is 2.4e-15 off).
+    if (c.exact.size() > 0) {
+      EXPECT_LE((refined.X - c.exact).norm(), 1e-15 * c.exact.norm());
+    }
+  }
 }
 
 TEST(CareTest, UnstabilizablePairIsReported) {
