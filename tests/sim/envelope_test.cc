@@ -50,6 +50,38 @@ TEST(Envelope, BisectionAgreesWithADenseScanOfTheScale) {
   }
 }
 
+// The short form of the test above, for the sanitized pass (which leaves out the tests labelled long): one
+// azimuth, a coarser scan. The bisection must end on the first bracket within rel_tol: s_hi - s_lo <= rel_tol
+// s_hi, while the bracket one halving earlier, twice as wide, was not (so a bisection that stopped one halving
+// early, or went on one more, fails here); the simulator itself must find s_lo stable and s_hi not, and a scan
+// of 21 scales over [0.9 s*, 1.1 s*] its first unstable scale within one scan step of s*.
+TEST(Envelope, BisectionEndsOnTheFirstBracketWithinTheTolerance) {
+  const Fixture f;
+  const AzimuthSimulator sim(f.plant, f.set, f.scenario);
+  ASSERT_TRUE(sim.ok());
+  EnvelopeOptions o;
+  o.rel_tol = 1e-3;
+  o.check_points = 0;
+  Trajectory ws;
+  const double azimuth = 90.0;
+  const AzimuthEnvelope e = CriticalScale(sim, azimuth, o, &ws);
+  ASSERT_TRUE(e.critical_scale.has_value()) << e.note;
+  ASSERT_TRUE(e.stable_scale.has_value());
+  const double s = *e.critical_scale, width = s - *e.stable_scale;
+  EXPECT_LE(width, o.rel_tol * s);
+  EXPECT_GT(2.0 * width, o.rel_tol * s);
+  EXPECT_EQ(sim.Run(azimuth, *e.stable_scale, &ws).cls, D3Class::kStable);
+  EXPECT_NE(sim.Run(azimuth, s, &ws).cls, D3Class::kStable);
+  const double lo = 0.9 * s, step = 0.2 * s / 20.0;
+  std::optional<double> first;
+  for (int k = 0; k <= 20 && !first; ++k) {
+    const double scale = lo + step * k;
+    if (sim.Run(azimuth, scale, &ws).cls != D3Class::kStable) first = scale;
+  }
+  ASSERT_TRUE(first.has_value());
+  EXPECT_NEAR(*first, s, step + o.rel_tol * s) << "scan " << *first << ", bisection " << s;
+}
+
 TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
   const Fixture f;
   EnvelopeOptions o;
