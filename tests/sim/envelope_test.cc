@@ -120,6 +120,50 @@ TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
   EXPECT_NEAR(covered, 360.0, 1e-9);
 }
 
+// The short form of the test above, for the sanitized pass: 4 azimuths and coarser tolerances (under 1 s in
+// Release against 2.3 to 2.9 s), the same checks: one and two threads give the same numbers, the margin is the
+// smallest s*, each sector edge separates its classes when simulated one edge tolerance inside and outside,
+// and the sectors cover the circle once.
+TEST(Envelope, OneOrTwoThreadsGiveTheSameEnvelopeAndSectorEdgesSeparateTheClasses) {
+  const Fixture f;
+  EnvelopeOptions o;
+  o.azimuth_step_deg = 90.0;
+  o.rel_tol = 5e-2;
+  o.check_points = 0;
+  o.at_scale = 4.0;
+  o.edge_tol_deg = 0.5;
+  o.threads = 1;
+  const EnvelopeResult one = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
+  o.threads = 2;
+  const EnvelopeResult two = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
+  ASSERT_EQ(one.azimuths.size(), 4u);
+  for (std::size_t k = 0; k < one.azimuths.size(); ++k) {
+    EXPECT_EQ(one.azimuths[k].critical_scale, two.azimuths[k].critical_scale) << k;
+    EXPECT_EQ(one.azimuths[k].tilt_below_deg, two.azimuths[k].tilt_below_deg) << k;
+  }
+  ASSERT_TRUE(one.margin.has_value());
+  EXPECT_EQ(one.margin, two.margin);
+  double min = 1e300;
+  for (const auto& a : one.azimuths)
+    if (a.critical_scale) min = std::min(min, *a.critical_scale);
+  EXPECT_EQ(*one.margin, min);
+  ASSERT_EQ(one.sectors.size(), two.sectors.size());
+  ASSERT_GT(one.sectors.size(), 1u);  // the scale splits the circle: there are edges to check
+  const AzimuthSimulator sim(f.plant, f.set, f.scenario);
+  Trajectory ws;
+  double covered = 0.0;
+  for (std::size_t i = 0; i < one.sectors.size(); ++i) {
+    const EdgeSector& s = one.sectors[i];
+    EXPECT_EQ(s.from_deg, two.sectors[i].from_deg) << i;
+    EXPECT_LT(s.from_deg, s.to_deg);
+    covered += s.to_deg - s.from_deg;
+    EXPECT_EQ(sim.Run(std::fmod(s.from_deg + o.edge_tol_deg, 360.0), *o.at_scale, &ws).cls, s.cls) << i;
+    EXPECT_NE(sim.Run(std::fmod(s.from_deg - o.edge_tol_deg + 360.0, 360.0), *o.at_scale, &ws).cls, s.cls)
+        << i;
+  }
+  EXPECT_NEAR(covered, 360.0, 1e-9);
+}
+
 // The capped margin against the envelope computed independently (its own bracketing from s = 1): the same
 // minimum within the two bisections' tolerances when it is below the cap, the cap otherwise; one simulation per
 // azimuth that cannot lower the minimum; a stop abandons the search with an upper bound.
