@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "qtune/core/error.h"
+#include "qtune/io/data.h"
 
 namespace qtune::sim {
 namespace {
@@ -537,6 +538,26 @@ TEST(MetricsTracking, TemporaryExcursionShorterThanTheHoldRestartsTheClock) {
   EXPECT_NEAR(*m.recovery_time, (0.5 - kThreshold) / 0.4, 1e-12);
 }
 
+// The shipped D2 recovery rule (data/scenarios/d2.json: threshold = mean + 2 sigma of gamma over the 2 s
+// before the wind, held for 1 s, wind window [18, 21] s from its disturbance), on the constructed gammas
+// above with their hand-computed answers: the recovery of the first test, and the 0.88 s dip of the second
+// that a 1 s hold must not count. Fails if the pre-window, the number of sigmas, the hold or the wind window
+// of the shipped scenario changes.
+TEST(MetricsTracking, TheShippedRecoveryRuleHoldsOneSecondUnderMeanPlusTwoSigmas) {
+  const TrackingSpec spec = io::ShippedScenario("d2").tracking;
+  TrackingMetrics m =
+      Tracking(GammaSignal({{19.5, 1.0}, {21.0, 0.5}, {23.0, 0.1}, {35.0, 0.1}}).View(), spec);
+  EXPECT_NEAR(m.recovery_threshold, kThreshold, 1e-12);
+  ASSERT_TRUE(m.recovery_time.has_value());
+  EXPECT_NEAR(*m.recovery_time, (0.5 - kThreshold) / 0.2, 1e-12);
+  m = Tracking(
+      GammaSignal({{19.5, 1.0}, {21.0, 0.5}, {22.0, 0.1}, {22.5, 0.1}, {22.7, 0.3}, {22.9, 0.1}, {35.0, 0.1}})
+          .View(),
+      spec);
+  ASSERT_TRUE(m.recovery_time.has_value());
+  EXPECT_NEAR(*m.recovery_time, 22.7 + (0.3 - kThreshold) - 21.0, 1e-12);
+}
+
 TEST(MetricsTracking, AlreadyRecoveredAtWindOff) {
   const Sampled g = GammaSignal({{19.0, 0.8}, {20.5, 0.1}, {35.0, 0.1}});
   const TrackingMetrics m = Tracking(g.View(), TrackingSpec{});
@@ -694,6 +715,68 @@ TEST(MetricsD3, AzimuthMetricsOnConstructedSignals) {
   ASSERT_TRUE(m.recovery_time.has_value());
   EXPECT_NEAR(*m.recovery_time, 1.4, 1e-12);
   EXPECT_EQ(m.cls, D3Class::kStable);
+}
+
+// The shipped D3 thresholds (data/scenarios/d3.json, what every sweep and envelope classifies with) put the
+// class boundaries where Sec. 2.8.3 does, shown on the constructed signals above rather than by reading the
+// numbers back: excursion 45 deg (>=) and 80 deg, rate 30 rad/s, recovery within 8 s into the persistent band
+// of 5 deg and 1 rad/s, saturation duty above 35 %. Each boundary is probed on both sides; the recovery
+// band's two limits each decide one case (the excursion's at 19.4 s, the rate's at 20 s). Fails if any of
+// these thresholds in the shipped scenario moves past the probe beside it.
+TEST(MetricsD3, TheShippedThresholdsSeparateTheClassesWhereThePaperDoes) {
+  const D3Spec spec = io::ShippedScenario("d3").d3;
+  ASSERT_EQ(spec.t_off, 18.0);
+  ASSERT_EQ(spec.horizon, 35.0);
+  auto classify = [&](const D3Case& c) { return Azimuth(c.Make().View(), 0.0, true, spec); };
+  const D3Case base;
+  // Excursion back under 5 deg at 19.4 s (12 - 5 (t - 18) = 5), rate under 1 rad/s from 18.8 s: 1.4 s.
+  AzimuthMetrics m = classify(base);
+  ASSERT_TRUE(m.recovery_time.has_value());
+  EXPECT_NEAR(*m.recovery_time, 1.4, 1e-12);
+  EXPECT_EQ(m.cls, D3Class::kStable);
+  // The rate decides: 3 - (t - 18) reaches 1 rad/s at 20 s, after the excursion's 19.4 s.
+  D3Case slow_rate;
+  slow_rate.rate_rp = Polyline({{0.0, 0.0}, {15.0, 0.0}, {15.5, 4.0}, {18.0, 3.0}, {21.0, 0.0}, {35.0, 0.0}});
+  m = classify(slow_rate);
+  ASSERT_TRUE(m.recovery_time.has_value());
+  EXPECT_NEAR(*m.recovery_time, 2.0, 1e-12);
+  // Excursion peaks.
+  auto with_peak = [](double deg) {
+    D3Case c;
+    c.excursion = Polyline({{0.0, 0.0}, {15.0, 0.0}, {16.5, deg}, {18.0, 12.0}, {20.0, 2.0}, {35.0, 0.5}});
+    return c;
+  };
+  EXPECT_EQ(classify(with_peak(44.9)).cls, D3Class::kStable);
+  EXPECT_EQ(classify(with_peak(45.0)).cls, D3Class::kExcursionExceeded);
+  EXPECT_EQ(classify(with_peak(79.9)).cls, D3Class::kExcursionExceeded);
+  EXPECT_EQ(classify(with_peak(80.0)).cls, D3Class::kFlipped);
+  // Rate peaks.
+  auto with_rate = [](double rate) {
+    D3Case c;
+    c.rate_rp = Polyline({{0.0, 0.0}, {15.0, 0.0}, {15.5, rate}, {18.0, 3.0}, {19.0, 0.5}, {35.0, 0.1}});
+    return c;
+  };
+  EXPECT_EQ(classify(with_rate(29.9)).cls, D3Class::kStable);
+  EXPECT_EQ(classify(with_rate(30.0)).cls, D3Class::kRateExceeded);
+  // The recovery window: under 5 deg 7.78 s after t_off (at 18 + 7/0.9 s) is recovered, 8.75 s is not.
+  D3Case late;
+  late.excursion = Polyline({{0.0, 0.0}, {15.0, 0.0}, {16.5, 20.0}, {18.0, 12.0}, {28.0, 3.0}, {35.0, 0.5}});
+  EXPECT_EQ(classify(late).cls, D3Class::kStable);
+  late.excursion = Polyline({{0.0, 0.0}, {15.0, 0.0}, {16.5, 20.0}, {18.0, 12.0}, {28.0, 4.0}, {35.0, 0.5}});
+  EXPECT_EQ(classify(late).cls, D3Class::kNotRecovered);
+  // Saturation: the ratio at 1 over [5.2, t2] with 0.2 s ramps from 0.5 is >= 0.98 from 5.192 s to
+  // t2 + 0.008 s: t2 = 17.4 gives 12.216 s, 34.90 % of 35 s; t2 = 17.5 gives 12.316 s, 35.19 %.
+  auto with_saturation = [](double t2) {
+    D3Case c;
+    c.saturation = Polyline({{0.0, 0.5}, {5.0, 0.5}, {5.2, 1.0}, {t2, 1.0}, {t2 + 0.2, 0.5}, {35.0, 0.5}});
+    return c;
+  };
+  m = classify(with_saturation(17.4));
+  EXPECT_NEAR(m.saturation_pct, 100.0 * 12.216 / 35.0, 1e-9);
+  EXPECT_EQ(m.cls, D3Class::kStable);
+  m = classify(with_saturation(17.5));
+  EXPECT_NEAR(m.saturation_pct, 100.0 * 12.316 / 35.0, 1e-9);
+  EXPECT_EQ(m.cls, D3Class::kSaturationExceeded);
 }
 
 TEST(MetricsD3, RecoveryNeedsPersistenceToTheEndOfTheRun) {
