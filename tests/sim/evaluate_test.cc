@@ -1,6 +1,7 @@
 // What a user reads off an evaluation, against independent truth: the saturation duty on inputs constructed
-// on either side of the 98 % level (computed by hand), and the direction each D3 azimuth pushes the vehicle
-// (the moment r_cp x F_B of docs/model.md sections 1.10 and 3.4, F_B = [F_h cos a, F_h sin a, F_v]).
+// on either side of the 98 % level and the step metrics in the 2 % band (computed by hand), and the direction
+// each D3 azimuth pushes the vehicle (the moment r_cp x F_B of docs/model.md sections 1.10 and 3.4, F_B =
+// [F_h cos a, F_h sin a, F_v]).
 #include "qtune/sim/evaluate.h"
 
 #include <gtest/gtest.h>
@@ -50,6 +51,38 @@ TEST(Evaluate, SaturationDutyCountsTheTimeAtOrAboveNinetyEightPercentOfTheBound)
   const std::vector<double> zero(tr.size(), 0.0), ratio = {0.975, 0.975, 0.985, 0.985};
   const D3Signals signals{tr.t, zero, zero, zero, zero, zero, zero, zero, ratio};
   EXPECT_NEAR(Azimuth(signals, 0.0, true, d3.d3).saturation_pct, 100.0 * 5.0 / 35.0, 1e-9);
+}
+
+// The step metrics of S1 and D1 with the shipped scenarios' settings (s1.json, d1.json: the 2 % band), on a
+// constructed response: x steps to 2 m at t0 = 0.1 s, y(t) linear through (0.1, 0), (1.1, 2.1) and
+// (3.1, 1.97), flat after. By hand: overshoot 5 %; rise from 0.2 m (at 0.1 + 0.2/2.1 s) to 1.8 m (at
+// 0.1 + 1.8/2.1 s), 1.6/2.1 s; |e| enters the band 0.04 m for the last time when y falls through 2.04 m at
+// 1.1 + 0.06/0.065 s, so the settling time is 1 + 0.06/0.065 s (a 3 % band would give 1 + 0.04/0.065 s, a 1 %
+// band none: y ends 1.5 % off). Roll, a regulated channel, rises to 0.1 rad at 1.1 s, falls to 0.001 rad at
+// 3.1 s, then to 0: its band is 2 % of its peak deviation from the final value, 0.002 rad, entered for good
+// at 1.1 + 0.098 / (0.099 / 2) s. Fails if the band (in the shipped files or the code) or the 10-90 % rise
+// levels change.
+TEST(Evaluate, StepMetricsSettleInTheShippedTwoPercentBand) {
+  const model::QuadrotorParams plant = io::DefaultPlantParams();
+  for (const char* name : {"s1", "d1"}) {
+    SCOPED_TRACE(name);
+    const Scenario scenario = io::ShippedScenario(name);
+    ASSERT_EQ(scenario.reference.t_step, 0.1);
+    ASSERT_EQ(scenario.reference.position_final.x(), 2.0);
+    Trajectory tr =
+        WithThrustRatio(plant, {{0.0, 0.0}, {0.1, 0.0}, {1.1, 0.0}, {3.1, 0.0}, {scenario.horizon, 0.0}});
+    tr.x[model::kX] = {0.0, 0.0, 2.1, 1.97, 1.97};
+    tr.x[model::kPhi] = {0.0, 0.0, 0.1, 0.001, 0.0};
+    const StepEvaluation e = StepMetricsOf(tr, plant, scenario);
+    const StepResponseMetrics& x = e.channels[kChX];
+    ASSERT_TRUE(x.overshoot_pct && x.rise_time && x.settling_time);
+    EXPECT_NEAR(*x.overshoot_pct, 5.0, 1e-9);
+    EXPECT_NEAR(*x.rise_time, 1.6 / 2.1, 1e-12);
+    EXPECT_NEAR(*x.settling_time, 1.0 + 0.06 / 0.065, 1e-12);
+    const StepResponseMetrics& phi = e.channels[kChPhi];
+    ASSERT_TRUE(phi.settling_time.has_value());
+    EXPECT_NEAR(*phi.settling_time, 1.0 + 0.098 / (0.099 / 2.0), 1e-12);
+  }
 }
 
 // Each D3 azimuth a pushes with the moment tau_B(a) = r_cp x F_B(a), F_B = [8 cos a, 8 sin a, -1] N at
