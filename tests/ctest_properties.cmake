@@ -16,7 +16,8 @@ set_tests_properties(
 
 # Under ASan, OpenMPI's MPI_Finalize leaves some 3,300 blocks of its own (libmpi, libopen-pal and the MCA
 # components it dlopens and unloads before LeakSanitizer reports, so their stacks cannot be matched by a
-# suppression file): no leak checking in the one test that runs qtune under mpirun; the address and UB checks
-# stay. Without ASan the variable is ignored.
+# suppression file): no leak checking in the two tests that run qtune under mpirun (the long one and its short
+# form, which the sanitized pass runs); the address and UB checks stay. Without ASan the variable is ignored.
 set_tests_properties(StudyCli.MpiRanksGiveTheSameTablesAsOneProcess
+                     StudyCli.MpiRanksGiveTheSameTablesAsOneProcessOnASmallStudy
   PROPERTIES ENVIRONMENT_MODIFICATION "ASAN_OPTIONS=string_append::detect_leaks=0")

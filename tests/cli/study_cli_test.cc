@@ -269,6 +269,63 @@ TEST_F(StudyCli, MpiRanksGiveTheSameTablesAsOneProcess) {
 #endif
 }
 
+// The short forms of the two tests above, for the sanitized pass (which leaves out the tests labelled long):
+// a study of 12 runs (one tuning family on a budget of 12, one test function) instead of smoke.json's 27 with
+// its budget-60 tuning runs, the same checks through the command line: one and two threads, three shards
+// merged (twice), and one and two MPI ranks give the same tables as one process.
+constexpr const char* kSmallSpec = R"({"name": "small", "problems": [{"problem": "pid", "budget": 12},
+  "rosenbrock-4"], "optimizers": ["rcga", "pso"], "seeds": [1, 2, 3], "budget": 200, "population": 6})";
+
+TEST_F(StudyCli, ThreadCountShardsAndMergeGiveTheSameTablesOnASmallStudy) {
+  const fs::path spec = Write("small.json", kSmallSpec);
+  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t1").string(), "--threads", "1", "--quiet"}).code,
+            0);
+  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t2").string(), "--threads", "2", "--quiet"}).code,
+            0);
+  const std::string want = Tables(dir_ / "t1");
+  ASSERT_EQ(CountFinished(dir_ / "t1"), 12);
+  EXPECT_EQ(Tables(dir_ / "t2"), want);
+  std::vector<std::string> merge = {"study", "merge"};
+  for (int i = 0; i < 3; ++i) {
+    const fs::path shard = dir_ / ("shard" + std::to_string(i));
+    const Result r = Qtune({"study", "run", spec, "--out", shard.string(), "--shard",
+                            std::to_string(i) + "/3", "--threads", "1", "--quiet"});
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_EQ(CountFinished(shard), 4);  // 12 runs, every third
+    merge.push_back(shard.string());
+  }
+  merge.push_back("--out");
+  merge.push_back((dir_ / "merged").string());
+  const Result m = Qtune(merge);
+  ASSERT_EQ(m.code, 0) << m.err;
+  EXPECT_EQ(Tables(dir_ / "merged"), want);
+  ASSERT_EQ(Qtune(merge).code, 0);
+  EXPECT_EQ(Tables(dir_ / "merged"), want);
+}
+
+TEST_F(StudyCli, MpiRanksGiveTheSameTablesAsOneProcessOnASmallStudy) {
+#ifndef QTUNE_MPIEXEC
+  GTEST_SKIP() << "built without MPI";
+#else
+  const fs::path spec = Write("small.json", kSmallSpec);
+  ASSERT_EQ(
+      Qtune({"study", "run", spec, "--out", (dir_ / "plain").string(), "--threads", "1", "--quiet"}).code, 0);
+  std::vector<std::string> mpi = {QTUNE_MPIEXEC, "--oversubscribe", "-np", "2"};
+  if (geteuid() == 0) mpi.insert(mpi.begin() + 1, "--allow-run-as-root");
+  for (const char* np : {"1", "2"}) {
+    std::vector<std::string> cmd = mpi;
+    cmd[cmd.size() - 1] = np;
+    for (const std::string& a :
+         {std::string(QTUNE_EXE), std::string("study"), std::string("run"), spec.string(),
+          std::string("--out"), (dir_ / (std::string("np") + np)).string(), std::string("--quiet")})
+      cmd.push_back(a);
+    const Result r = Exec(cmd);
+    ASSERT_EQ(r.code, 0) << "mpirun -np " << np << ": " << r.err;
+    EXPECT_EQ(Tables(dir_ / (std::string("np") + np)), Tables(dir_ / "plain")) << "-np " << np;
+  }
+#endif
+}
+
 TEST_F(StudyCli, ReportAndExportReadTheStudy) {
   const fs::path spec = kData / "studies" / "smoke.json";
   ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "s").string(), "--quiet"}).code, 0);
