@@ -56,8 +56,8 @@ Json ReadFile(const std::filesystem::path& file);
 std::string Echo(const Json& v);
 
 // A value inside a parsed document, with where it came from. The checked accessors return C++ values or throw
-// InvalidInput naming the input and the JSON path; none of them accepts NaN or infinity (JSON cannot spell them,
-// but a number such as 1e308 * 10 is caught by the parser, and numbers reach here only finite).
+// InvalidInput naming the input and the JSON path; none of them accepts NaN or infinity (JSON cannot spell them and
+// ParseStrict rejects a number too large for a double, so the check is a guard for documents built elsewhere).
 class Value {
  public:
   // The root of a document read from `where` (a path, or a label such as "--input m.json").
