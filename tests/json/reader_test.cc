@@ -7,21 +7,13 @@
 
 #include <string>
 
+#include "../support/message_of.h"
 #include "qtune/core/error.h"
 
 namespace qtune::json {
 namespace {
 
-// The message of the InvalidInput that `f` throws ("" if it throws none).
-template <class F>
-std::string MessageOf(F&& f) {
-  try {
-    f();
-  } catch (const InvalidInput& e) {
-    return e.what();
-  }
-  return "";
-}
+using qtune::testing::MessageOf;
 
 const char* const kDoc = R"({"mass": 0.5, "name": "d2", "count": 600, "big": 600.0, "neg": -3,
   "inertia": [1, 2, 3], "sweep": {"events": {"rate_rp": "fast", "deg": 80}}, "off": null,
