@@ -136,6 +136,56 @@ class StudyCli : public ::testing::Test {
     args.insert(args.begin(), QTUNE_EXE);
     return Exec(args);
   }
+
+  // `spec` (`runs` runs) through the command line with one and two threads, and in three shards merged (twice):
+  // the same tables every time.
+  void ExpectThreadsAndShardsGiveTheSameTables(const fs::path& spec, long runs) const {
+    ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t1").string(), "--threads", "1", "--quiet"}).code, 0);
+    ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t2").string(), "--threads", "2", "--quiet"}).code, 0);
+    const std::string want = Tables(dir_ / "t1");
+    ASSERT_EQ(CountFinished(dir_ / "t1"), runs);
+    EXPECT_EQ(Tables(dir_ / "t2"), want);
+    std::vector<std::string> merge = {"study", "merge"};
+    for (int i = 0; i < 3; ++i) {
+      const fs::path shard = dir_ / ("shard" + std::to_string(i));
+      const Result r = Qtune({"study", "run", spec, "--out", shard.string(), "--shard", std::to_string(i) + "/3",
+                              "--threads", "1", "--quiet"});
+      ASSERT_EQ(r.code, 0) << r.err;
+      EXPECT_EQ(CountFinished(shard), runs / 3);  // every third run
+      merge.push_back(shard.string());
+    }
+    merge.push_back("--out");
+    merge.push_back((dir_ / "merged").string());
+    const Result m = Qtune(merge);
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_EQ(Tables(dir_ / "merged"), want);
+    // Merging again (every run present twice, identical) changes nothing.
+    ASSERT_EQ(Qtune(merge).code, 0);
+    EXPECT_EQ(Tables(dir_ / "merged"), want);
+  }
+
+  // `spec` under mpirun with 1 and 2 ranks: the tables of one process.
+  void ExpectMpiRanksGiveTheSameTables(const fs::path& spec) const {
+#ifndef QTUNE_MPIEXEC
+    (void)spec;
+#else
+    ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "plain").string(), "--threads", "1", "--quiet"}).code,
+              0);
+    std::vector<std::string> mpi = {QTUNE_MPIEXEC, "--oversubscribe", "-np", "2"};
+    if (geteuid() == 0) mpi.insert(mpi.begin() + 1, "--allow-run-as-root");
+    for (const char* np : {"1", "2"}) {
+      std::vector<std::string> cmd = mpi;
+      cmd[cmd.size() - 1] = np;
+      for (const std::string& a : {std::string(QTUNE_EXE), std::string("study"), std::string("run"), spec.string(),
+                                  std::string("--out"), (dir_ / (std::string("np") + np)).string(),
+                                  std::string("--quiet")})
+        cmd.push_back(a);
+      const Result r = Exec(cmd);
+      ASSERT_EQ(r.code, 0) << "mpirun -np " << np << ": " << r.err;
+      EXPECT_EQ(Tables(dir_ / (std::string("np") + np)), Tables(dir_ / "plain")) << "-np " << np;
+    }
+#endif
+  }
   pid_t Spawn(const std::vector<std::string>& args, const fs::path& out, const fs::path& err) const {
     const pid_t pid = fork();
     if (pid == 0) {
@@ -216,30 +266,8 @@ TEST_F(StudyCli, KillNineAtAnyMomentThenResumeGivesTheUninterruptedTables) {
 }
 
 TEST_F(StudyCli, ThreadCountShardsAndMergeGiveTheSameTables) {
-  const fs::path spec = kData / "studies" / "smoke.json";
-  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t1").string(), "--threads", "1", "--quiet"}).code, 0);
-  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t2").string(), "--threads", "2", "--quiet"}).code, 0);
-  const std::string want = Tables(dir_ / "t1");
-  EXPECT_EQ(Tables(dir_ / "t2"), want);
-
-  std::vector<std::string> merge = {"study", "merge"};
-  for (int i = 0; i < 3; ++i) {
-    const fs::path shard = dir_ / ("shard" + std::to_string(i));
-    const Result r = Qtune({"study", "run", spec, "--out", shard.string(), "--shard", std::to_string(i) + "/3",
-                            "--threads", "1", "--quiet"});
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(CountFinished(shard), 9);  // 27 runs, every third
-    merge.push_back(shard.string());
-  }
-  merge.push_back("--out");
-  merge.push_back((dir_ / "merged").string());
-  const Result m = Qtune(merge);
-  ASSERT_EQ(m.code, 0) << m.err;
-  EXPECT_EQ(Tables(dir_ / "merged"), want);
-  // Merging again (every run present twice, identical) changes nothing.
-  ASSERT_EQ(Qtune(merge).code, 0);
-  EXPECT_EQ(Tables(dir_ / "merged"), want);
-
+  ExpectThreadsAndShardsGiveTheSameTables(kData / "studies" / "smoke.json", 27);
+  if (HasFatalFailure()) return;
   const Result status = Qtune({"study", "status", (dir_ / "shard0").string(), "--format", "json"});
   ASSERT_EQ(status.code, 0) << status.err;
   const json s = json::parse(status.out);
@@ -251,22 +279,8 @@ TEST_F(StudyCli, ThreadCountShardsAndMergeGiveTheSameTables) {
 TEST_F(StudyCli, MpiRanksGiveTheSameTablesAsOneProcess) {
 #ifndef QTUNE_MPIEXEC
   GTEST_SKIP() << "built without MPI";
-#else
-  const fs::path spec = kData / "studies" / "smoke.json";
-  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "plain").string(), "--threads", "1", "--quiet"}).code, 0);
-  std::vector<std::string> mpi = {QTUNE_MPIEXEC, "--oversubscribe", "-np", "2"};
-  if (geteuid() == 0) mpi.insert(mpi.begin() + 1, "--allow-run-as-root");
-  for (const char* np : {"1", "2"}) {
-    std::vector<std::string> cmd = mpi;
-    cmd[cmd.size() - 1] = np;
-    for (const std::string& a : {std::string(QTUNE_EXE), std::string("study"), std::string("run"), spec.string(),
-                                std::string("--out"), (dir_ / (std::string("np") + np)).string(), std::string("--quiet")})
-      cmd.push_back(a);
-    const Result r = Exec(cmd);
-    ASSERT_EQ(r.code, 0) << "mpirun -np " << np << ": " << r.err;
-    EXPECT_EQ(Tables(dir_ / (std::string("np") + np)), Tables(dir_ / "plain")) << "-np " << np;
-  }
 #endif
+  ExpectMpiRanksGiveTheSameTables(kData / "studies" / "smoke.json");
 }
 
 // The short forms of the two tests above, for the sanitized pass (which leaves out the tests labelled long):
@@ -277,53 +291,14 @@ constexpr const char* kSmallSpec = R"({"name": "small", "problems": [{"problem":
   "rosenbrock-4"], "optimizers": ["rcga", "pso"], "seeds": [1, 2, 3], "budget": 200, "population": 6})";
 
 TEST_F(StudyCli, ThreadCountShardsAndMergeGiveTheSameTablesOnASmallStudy) {
-  const fs::path spec = Write("small.json", kSmallSpec);
-  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t1").string(), "--threads", "1", "--quiet"}).code,
-            0);
-  ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "t2").string(), "--threads", "2", "--quiet"}).code,
-            0);
-  const std::string want = Tables(dir_ / "t1");
-  ASSERT_EQ(CountFinished(dir_ / "t1"), 12);
-  EXPECT_EQ(Tables(dir_ / "t2"), want);
-  std::vector<std::string> merge = {"study", "merge"};
-  for (int i = 0; i < 3; ++i) {
-    const fs::path shard = dir_ / ("shard" + std::to_string(i));
-    const Result r = Qtune({"study", "run", spec, "--out", shard.string(), "--shard",
-                            std::to_string(i) + "/3", "--threads", "1", "--quiet"});
-    ASSERT_EQ(r.code, 0) << r.err;
-    EXPECT_EQ(CountFinished(shard), 4);  // 12 runs, every third
-    merge.push_back(shard.string());
-  }
-  merge.push_back("--out");
-  merge.push_back((dir_ / "merged").string());
-  const Result m = Qtune(merge);
-  ASSERT_EQ(m.code, 0) << m.err;
-  EXPECT_EQ(Tables(dir_ / "merged"), want);
-  ASSERT_EQ(Qtune(merge).code, 0);
-  EXPECT_EQ(Tables(dir_ / "merged"), want);
+  ExpectThreadsAndShardsGiveTheSameTables(Write("small.json", kSmallSpec), 12);
 }
 
 TEST_F(StudyCli, MpiRanksGiveTheSameTablesAsOneProcessOnASmallStudy) {
 #ifndef QTUNE_MPIEXEC
   GTEST_SKIP() << "built without MPI";
-#else
-  const fs::path spec = Write("small.json", kSmallSpec);
-  ASSERT_EQ(
-      Qtune({"study", "run", spec, "--out", (dir_ / "plain").string(), "--threads", "1", "--quiet"}).code, 0);
-  std::vector<std::string> mpi = {QTUNE_MPIEXEC, "--oversubscribe", "-np", "2"};
-  if (geteuid() == 0) mpi.insert(mpi.begin() + 1, "--allow-run-as-root");
-  for (const char* np : {"1", "2"}) {
-    std::vector<std::string> cmd = mpi;
-    cmd[cmd.size() - 1] = np;
-    for (const std::string& a :
-         {std::string(QTUNE_EXE), std::string("study"), std::string("run"), spec.string(),
-          std::string("--out"), (dir_ / (std::string("np") + np)).string(), std::string("--quiet")})
-      cmd.push_back(a);
-    const Result r = Exec(cmd);
-    ASSERT_EQ(r.code, 0) << "mpirun -np " << np << ": " << r.err;
-    EXPECT_EQ(Tables(dir_ / (std::string("np") + np)), Tables(dir_ / "plain")) << "-np " << np;
-  }
 #endif
+  ExpectMpiRanksGiveTheSameTables(Write("small.json", kSmallSpec));
 }
 
 TEST_F(StudyCli, ReportAndExportReadTheStudy) {

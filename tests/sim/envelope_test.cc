@@ -82,16 +82,16 @@ TEST(Envelope, BisectionEndsOnTheFirstBracketWithinTheTolerance) {
   EXPECT_NEAR(*first, s, step + o.rel_tol * s) << "scan " << *first << ", bisection " << s;
 }
 
-TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
-  const Fixture f;
-  EnvelopeOptions o;
-  o.azimuth_step_deg = 30.0;
-  o.at_scale = 5.0;
+// The envelope under `o` with one and two threads: the same numbers, the margin is the smallest s*, each sector
+// edge separates its classes when simulated `probe_deg` inside and outside its start, and the sectors cover the
+// circle once. `split`: the scale must split the circle (there are edges to check).
+void ExpectThreadFreeEnvelopeWithSeparatingEdges(const Fixture& f, EnvelopeOptions o, std::size_t azimuths,
+                                                  double probe_deg, bool split) {
   o.threads = 1;
   const EnvelopeResult one = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
   o.threads = 2;
   const EnvelopeResult two = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
-  ASSERT_EQ(one.azimuths.size(), 12u);
+  ASSERT_EQ(one.azimuths.size(), azimuths);
   for (std::size_t k = 0; k < one.azimuths.size(); ++k) {
     EXPECT_EQ(one.azimuths[k].critical_scale, two.azimuths[k].critical_scale) << k;
     EXPECT_EQ(one.azimuths[k].tilt_below_deg, two.azimuths[k].tilt_below_deg) << k;
@@ -102,53 +102,12 @@ TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
   for (const auto& a : one.azimuths)
     if (a.critical_scale) min = std::min(min, *a.critical_scale);
   EXPECT_EQ(*one.margin, min);
-  // Coverage at the margin: every azimuth but those at the margin is stable there.
+  // Coverage at the scale: every azimuth but those at the margin is stable there.
   ASSERT_FALSE(one.sectors.empty());
-  const AzimuthSimulator sim(f.plant, f.set, f.scenario);
-  Trajectory ws;
-  double covered = 0.0;
-  for (std::size_t i = 0; i < one.sectors.size(); ++i) {
-    const EdgeSector& s = one.sectors[i];
-    EXPECT_LT(s.from_deg, s.to_deg);
-    covered += s.to_deg - s.from_deg;
-    // Just inside each end of a sector the class is the sector's, just outside the start it is another.
-    if (one.sectors.size() > 1) {
-      EXPECT_EQ(sim.Run(std::fmod(s.from_deg + 0.02, 360.0), 5.0, &ws).cls, s.cls) << i;
-      EXPECT_NE(sim.Run(std::fmod(s.from_deg - 0.02 + 360.0, 360.0), 5.0, &ws).cls, s.cls) << i;
-    }
-  }
-  EXPECT_NEAR(covered, 360.0, 1e-9);
-}
-
-// The short form of the test above, for the sanitized pass: 4 azimuths and coarser tolerances (under 1 s in
-// Release against 2.3 to 2.9 s), the same checks: one and two threads give the same numbers, the margin is the
-// smallest s*, each sector edge separates its classes when simulated one edge tolerance inside and outside,
-// and the sectors cover the circle once.
-TEST(Envelope, OneOrTwoThreadsGiveTheSameEnvelopeAndSectorEdgesSeparateTheClasses) {
-  const Fixture f;
-  EnvelopeOptions o;
-  o.azimuth_step_deg = 90.0;
-  o.rel_tol = 5e-2;
-  o.check_points = 0;
-  o.at_scale = 4.0;
-  o.edge_tol_deg = 0.5;
-  o.threads = 1;
-  const EnvelopeResult one = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
-  o.threads = 2;
-  const EnvelopeResult two = EvaluateEnvelope(f.plant, f.set, f.scenario, o);
-  ASSERT_EQ(one.azimuths.size(), 4u);
-  for (std::size_t k = 0; k < one.azimuths.size(); ++k) {
-    EXPECT_EQ(one.azimuths[k].critical_scale, two.azimuths[k].critical_scale) << k;
-    EXPECT_EQ(one.azimuths[k].tilt_below_deg, two.azimuths[k].tilt_below_deg) << k;
-  }
-  ASSERT_TRUE(one.margin.has_value());
-  EXPECT_EQ(one.margin, two.margin);
-  double min = 1e300;
-  for (const auto& a : one.azimuths)
-    if (a.critical_scale) min = std::min(min, *a.critical_scale);
-  EXPECT_EQ(*one.margin, min);
   ASSERT_EQ(one.sectors.size(), two.sectors.size());
-  ASSERT_GT(one.sectors.size(), 1u);  // the scale splits the circle: there are edges to check
+  if (split) {
+    ASSERT_GT(one.sectors.size(), 1u);
+  }
   const AzimuthSimulator sim(f.plant, f.set, f.scenario);
   Trajectory ws;
   double covered = 0.0;
@@ -157,11 +116,32 @@ TEST(Envelope, OneOrTwoThreadsGiveTheSameEnvelopeAndSectorEdgesSeparateTheClasse
     EXPECT_EQ(s.from_deg, two.sectors[i].from_deg) << i;
     EXPECT_LT(s.from_deg, s.to_deg);
     covered += s.to_deg - s.from_deg;
-    EXPECT_EQ(sim.Run(std::fmod(s.from_deg + o.edge_tol_deg, 360.0), *o.at_scale, &ws).cls, s.cls) << i;
-    EXPECT_NE(sim.Run(std::fmod(s.from_deg - o.edge_tol_deg + 360.0, 360.0), *o.at_scale, &ws).cls, s.cls)
-        << i;
+    // Just inside each end of a sector the class is the sector's, just outside the start it is another.
+    if (one.sectors.size() > 1) {
+      EXPECT_EQ(sim.Run(std::fmod(s.from_deg + probe_deg, 360.0), *o.at_scale, &ws).cls, s.cls) << i;
+      EXPECT_NE(sim.Run(std::fmod(s.from_deg - probe_deg + 360.0, 360.0), *o.at_scale, &ws).cls, s.cls) << i;
+    }
   }
   EXPECT_NEAR(covered, 360.0, 1e-9);
+}
+
+TEST(Envelope, ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses) {
+  EnvelopeOptions o;
+  o.azimuth_step_deg = 30.0;
+  o.at_scale = 5.0;
+  ExpectThreadFreeEnvelopeWithSeparatingEdges(Fixture(), o, 12, 0.02, false);
+}
+
+// The short form of the test above, for the sanitized pass: 4 azimuths and coarser tolerances (under 1 s in
+// Release against 2.3 to 2.9 s), the same checks, probed one edge tolerance inside and outside each edge.
+TEST(Envelope, OneOrTwoThreadsGiveTheSameEnvelopeAndSectorEdgesSeparateTheClasses) {
+  EnvelopeOptions o;
+  o.azimuth_step_deg = 90.0;
+  o.rel_tol = 5e-2;
+  o.check_points = 0;
+  o.at_scale = 4.0;
+  o.edge_tol_deg = 0.5;
+  ExpectThreadFreeEnvelopeWithSeparatingEdges(Fixture(), o, 4, o.edge_tol_deg, true);
 }
 
 // The capped margin against the envelope computed independently (its own bracketing from s = 1): the same
