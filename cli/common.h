@@ -180,9 +180,9 @@ inline void AddProblemOptions(CLI::App* sub, std::string* controller, std::strin
       ->check(NonEmpty());
 }
 
-// Whether `arg` names a shipped scenario (not a file).
+// Whether `arg` names a shipped scenario (not a file): io::ResolveDataFile's rule.
 inline bool IsShippedScenarioName(const std::string& arg) {
-  return arg.find('/') == std::string::npos && !arg.ends_with(".json");
+  return io::ResolveDataFile(arg, "scenarios", "scenario").shipped;
 }
 
 // A shipped scenario name, or a path to a scenario file.
@@ -209,9 +209,11 @@ inline sim::Scenario ScenarioOfKind(const std::string& arg, std::initializer_lis
                                  MetricsKindName(s.metrics), needed));
 }
 
-// The plant: Table 2 (data/plant/table2.json) unless --plant names another file of the same format.
+// The plant: Table 2 (data/plant/table2.json) unless --plant names another: a shipped plant (data/plant/,
+// e.g. table2) or a file of the same format (io::ResolveDataFile's rule).
 inline model::QuadrotorParams PlantFor(const std::string& plant_file) {
-  return plant_file.empty() ? io::DefaultPlantParams() : io::LoadPlantParams(plant_file);
+  return plant_file.empty() ? io::DefaultPlantParams()
+                            : io::LoadPlantParams(io::ResolveDataFile(plant_file, "plant", "plant").path);
 }
 
 // Command-line overrides of a scenario's solver and sampling settings (Table 4 values otherwise).

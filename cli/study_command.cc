@@ -76,7 +76,9 @@ int RunStudyRun(const StudyOptions& o) {
   const study::Shard shard = study::ParseShard(o.shard);
   study::RunStudyOptions options;
   options.shard = shard;
-  const std::string text = qtune::json::ReadInputFile(o.spec, o.spec);
+  // A shipped study (data/studies/, e.g. paper) or a specification file.
+  const std::string spec_file = io::ResolveDataFile(o.spec, "studies", "study").path.string();
+  const std::string text = qtune::json::ReadInputFile(spec_file, spec_file);
   const study::Catalog catalog = QtuneCatalog();
   std::string label;  // the study's name, once the specification is read
   auto progress = [&](const study::StudyProgress& p) {
@@ -95,11 +97,11 @@ int RunStudyRun(const StudyOptions& o) {
     options.threads = o.threads.value_or(1);
     // Rank 0 reports a bad specification inside RunStudyMpi; here it only names the progress lines.
     try {
-      label = study::ParseStudySpec(text, o.spec).name;
+      label = study::ParseStudySpec(text, spec_file).name;
     } catch (const InvalidInput&) {
     }
     try {
-      const auto result = study::RunStudyMpi(session, text, o.spec, catalog, o.out, options);
+      const auto result = study::RunStudyMpi(session, text, spec_file, catalog, o.out, options);
       if (!result) return 0;  // a worker rank: rank 0 reports
       if (!o.quiet)
         fmt::print(stderr, "study {}: {} runs on {} MPI ranks in {}; {} of {} finished in {}\n", label, result->ran,
@@ -113,7 +115,7 @@ int RunStudyRun(const StudyOptions& o) {
   }
 
   options.threads = o.threads.value_or(std::max(1, static_cast<int>(std::thread::hardware_concurrency())));
-  const study::PreparedStudy prepared = Prepare(text, o.spec, catalog);
+  const study::PreparedStudy prepared = Prepare(text, spec_file, catalog);
   label = prepared.spec().name;
   auto store = study::StudyStore::OpenForWriting(o.out, study::LayoutOf(prepared));
   const study::RunStudyResult r = study::RunStudy(prepared, *store, options);
@@ -204,7 +206,11 @@ Run SetupStudy(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("study", "Multi-seed studies: run, status, merge, report, export");
   sub->require_subcommand(1);
   CLI::App* run = sub->add_subcommand("run", "Run (or resume) every unfinished run of a study specification");
-  run->add_option("spec", o->spec, "Study specification (JSON, docs/studies.md)")->required()->check(NonEmpty());
+  run->add_option("spec", o->spec,
+                  "Study specification: a shipped study (data/studies: paper, smoke) or a file (JSON, "
+                  "docs/studies.md)")
+      ->required()
+      ->check(NonEmpty());
   run->add_option("--out", o->out, "Study directory (DIR/study.db)")->required()->check(NonEmpty());
   run->add_option("--threads", o->threads, "Threads (default: every core; under MPI: 1 per rank)")
       ->check(IntegerIn(1, kMaxThreads));

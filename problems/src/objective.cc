@@ -316,25 +316,10 @@ ObjectiveSpec LoadObjective(const std::string& file) {
   return s;
 }
 
-std::vector<std::string> ShippedObjectiveNames() {
-  std::vector<std::string> names;
-  const auto dir = io::DataDir() / "objective";
-  std::error_code ec;
-  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
-    if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
+std::vector<std::string> ShippedObjectiveNames() { return io::ShippedNames("objective"); }
 
 ObjectiveSpec ResolveObjective(std::string_view name_or_file) {
-  const std::string arg(name_or_file);
-  if (arg.find('/') != std::string::npos || arg.ends_with(".json")) return LoadObjective(arg);
-  const auto names = ShippedObjectiveNames();
-  if (std::find(names.begin(), names.end(), arg) == names.end())
-    throw InvalidInput(fmt::format("unknown objective '{}' (shipped: {}; or give a file path)", Printable(arg),
-                                   fmt::join(names, ", ")));
-  return LoadObjective((io::DataDir() / "objective" / (arg + ".json")).string());
+  return LoadObjective(io::ResolveDataFile(name_or_file, "objective", "objective").path.string());
 }
 
 ObjectiveSpec DefaultObjective() { return ResolveObjective("j"); }

@@ -718,8 +718,8 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   ExpectError(Run({"synth", "lqr", "--input", sizes.string()}), 1, {sizes.string(), "Q"});
   ExpectError(Run({"optimize", "--problem", "rosenbrock-1", "--optimizer", "pso"}), 1, {"rosenbrock-1", "dimension"});
   ExpectError(Run({"optimize", "--problem", "sphere-100000", "--optimizer", "pso"}), 1, {"sphere-100000", "[1, 999]"});
-  ExpectError(Run({"evaluate", "--controller", "pid", "--params", std::string(300, 'x'), "--scenario", "s1"}), 1,
-              {"File name too long"});
+  ExpectError(Run({"evaluate", "--controller", "pid", "--params", std::string(300, 'x'), "--scenario", "s1"}),
+              1, {"--params", "unknown parameter set 'xxxx", "or a file path"});
   ExpectError(Run({"evaluate", "--controller", "smc\nINJECTED", "--params", "smc-pso", "--scenario", "s1"}), 0,
               {"smc\\nINJECTED"});
 }

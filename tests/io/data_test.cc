@@ -96,6 +96,50 @@ TEST(DataDir, FollowsTheEnvironment) {
   else ::unsetenv("QTUNE_DATA_DIR");
 }
 
+// One rule for "a shipped name or a file" (ResolveDataFile): a shipped name (no '/', no .json ending) is the
+// shipped file even where a file of that name exists; anything else is a path; a bare word that is neither is
+// an error listing the shipped names. Every resolver of a shipped name follows it.
+class DataFileRule : public TempDirTest {};
+
+TEST_F(DataFileRule, ShippedNamesWinPathsAreFilesAndUnknownNamesListTheShippedOnes) {
+  const DataFileArgument shipped = ResolveDataFile("d2", "scenarios", "scenario");
+  EXPECT_TRUE(shipped.shipped);
+  EXPECT_EQ(shipped.path, DataDir() / "scenarios" / "d2.json");
+  EXPECT_EQ(ShippedNames("scenarios"), ShippedScenarioNames());
+  EXPECT_EQ(ShippedNames("params"), PublishedSetNames());
+  EXPECT_TRUE(ShippedNames("no-such-folder").empty());
+  // A file called like a shipped set, in the working directory: the name still means the shipped set, ./name
+  // the file.
+  struct InDirectory {  // the working directory back, whatever the checks below do
+    fs::path before = fs::current_path();
+    explicit InDirectory(const fs::path& d) { fs::current_path(d); }
+    ~InDirectory() { fs::current_path(before); }
+  };
+  {
+    const InDirectory in(dir_);
+    std::ofstream("pid-pso") << "{}";
+    std::ofstream("my-gains") << "{}";
+    EXPECT_TRUE(ResolveDataFile("pid-pso", "params", "parameter set").shipped);
+    EXPECT_EQ(ResolveParameterSet("pid-pso").name, "pid-pso");
+    EXPECT_FALSE(ResolveDataFile("./pid-pso", "params", "parameter set").shipped);
+    // A bare word that is an existing file, and not a shipped name, is that file.
+    const DataFileArgument file = ResolveDataFile("my-gains", "params", "parameter set");
+    EXPECT_FALSE(file.shipped);
+    EXPECT_EQ(file.path, fs::path("my-gains"));
+  }
+  // Paths are never looked up among the shipped names.
+  EXPECT_FALSE(ResolveDataFile("d2.json", "scenarios", "scenario").shipped);
+  EXPECT_FALSE(ResolveDataFile("x/d2", "scenarios", "scenario").shipped);
+  ExpectInvalid([] { (void)ResolveDataFile("d9", "scenarios", "scenario"); },
+                {"unknown scenario 'd9' (shipped: d1, d2", "or a file path"});
+  ExpectInvalid([] { (void)ResolveParameterSet("pid-psoo"); },
+                {"unknown parameter set 'pid-psoo'", "so3-baseline"});
+  ExpectInvalid([] { (void)ResolveDataFile("", "plant", "plant"); }, {"plant: empty name"});
+  ExpectInvalid([] { (void)ResolveScenario("d2.json"); }, {"d2.json", "cannot open"});
+  EXPECT_EQ(LoadPlantParams(ResolveDataFile("table2", "plant", "plant").path).mass,
+            DefaultPlantParams().mass);
+}
+
 TEST(PlantParams, Table2LoadsWithThePrintedValues) {
   const model::QuadrotorParams p = LoadPlantParams(kShipped / "plant" / "table2.json");
   EXPECT_EQ(p.mass, 0.600);

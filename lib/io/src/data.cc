@@ -300,25 +300,44 @@ sim::Scenario LoadScenario(const fs::path& file) {
   return s;
 }
 
-std::vector<std::string> ShippedScenarioNames() {
+std::vector<std::string> ShippedNames(std::string_view folder) {
   std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(DataDir() / "scenarios")) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(DataDir() / folder, ec)) {
     if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
   }
   std::sort(names.begin(), names.end());
   return names;
 }
 
+DataFileArgument ResolveDataFile(std::string_view arg, std::string_view folder, std::string_view what) {
+  if (arg.empty())
+    throw InvalidInput(fmt::format("{}: empty name (expected a shipped name or a file path)", what));
+  const bool maybe_name = arg.find('/') == std::string_view::npos && !arg.ends_with(".json");
+  if (maybe_name) {
+    const auto names = ShippedNames(folder);
+    if (std::find(names.begin(), names.end(), arg) != names.end())
+      return {DataDir() / folder / (std::string(arg) + ".json"), true};
+    std::error_code ec;
+    if (!fs::exists(fs::path(arg), ec))
+      throw InvalidInput(fmt::format("unknown {} '{}' (shipped: {}; or a file path)", what, Printable(arg),
+                                     fmt::join(names, ", ")));
+  }
+  return {fs::path(arg), false};
+}
+
+std::vector<std::string> ShippedScenarioNames() { return ShippedNames("scenarios"); }
+
 sim::Scenario ShippedScenario(std::string_view name) {
-  const auto names = ShippedScenarioNames();
-  if (std::find(names.begin(), names.end(), name) == names.end())
-    throw InvalidInput(fmt::format("unknown scenario '{}' (expected one of: {})", name, fmt::join(names, ", ")));
-  return LoadScenario(DataDir() / "scenarios" / (std::string(name) + ".json"));
+  const DataFileArgument file = ResolveDataFile(name, "scenarios", "scenario");
+  if (!file.shipped)
+    throw InvalidInput(fmt::format("unknown scenario '{}' (expected one of: {})", Printable(name),
+                                   fmt::join(ShippedScenarioNames(), ", ")));
+  return LoadScenario(file.path);
 }
 
 sim::Scenario ResolveScenario(std::string_view arg) {
-  if (arg.find('/') != std::string_view::npos || arg.ends_with(".json")) return LoadScenario(fs::path(arg));
-  return ShippedScenario(arg);
+  return LoadScenario(ResolveDataFile(arg, "scenarios", "scenario").path);
 }
 
 sim::ParameterSet LoadParameterSet(const fs::path& file) {
@@ -350,26 +369,10 @@ sim::ParameterSet LoadParameterSet(const fs::path& file) {
   return set;
 }
 
-std::vector<std::string> PublishedSetNames() {
-  std::vector<std::string> names;
-  for (const auto& entry : fs::directory_iterator(DataDir() / "params")) {
-    if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
-  }
-  std::sort(names.begin(), names.end());
-  return names;
-}
+std::vector<std::string> PublishedSetNames() { return ShippedNames("params"); }
 
 sim::ParameterSet ResolveParameterSet(std::string_view arg) {
-  const fs::path as_path(arg);
-  if (fs::exists(as_path)) return LoadParameterSet(as_path);
-  if (arg.find('/') == std::string_view::npos && arg.find(".json") == std::string_view::npos) {
-    const auto names = PublishedSetNames();
-    if (std::find(names.begin(), names.end(), arg) != names.end())
-      return LoadParameterSet(DataDir() / "params" / (std::string(arg) + ".json"));
-    throw InvalidInput(fmt::format("parameter set '{}': neither a file nor a published set (published: {})", arg,
-                                   fmt::join(names, ", ")));
-  }
-  throw InvalidInput(fmt::format("parameter set {}: cannot open the file", std::string(arg)));
+  return LoadParameterSet(ResolveDataFile(arg, "params", "parameter set").path);
 }
 
 void SaveParameterSet(const sim::ParameterSet& set, const fs::path& file) {

@@ -110,8 +110,8 @@ struct ObjectiveSpec {
 // Objective files (docs/objectives.md). Strict: unknown or duplicated keys, a wrong type, a value out of range
 // throw qtune::InvalidInput naming the file and the key.
 ObjectiveSpec LoadObjective(const std::string& file);
-// A shipped objective by name (data/objective/<name>.json) or a file path (anything with a '/' or ending in
-// .json). Throws qtune::InvalidInput naming the shipped objectives.
+// A shipped objective by name (data/objective/<name>.json) or a file (io::ResolveDataFile's rule, folder
+// "objective"). Throws qtune::InvalidInput naming the shipped objectives for an unknown name.
 ObjectiveSpec ResolveObjective(std::string_view name_or_file);
 std::vector<std::string> ShippedObjectiveNames();
 ObjectiveSpec DefaultObjective();  // data/objective/j.json
