@@ -157,32 +157,28 @@ json SynthForParams(const SynthOptions& o) {
     throw InvalidInput(fmt::format("qtune synth {} --params {}: a '{}' parameter set", want, o.params,
                                    doc["controller"].get<std::string>()));
   }
-  if (set.controller_name() == "pid") {
-    const auto channels = control::PidRouthHurwitz(plant, sim::ToPidPid(set).inner);
+  // The law says what it offers (sim::Controller::AnalyzeAtHover): a synthesized gain, a Routh-Hurwitz check.
+  const sim::HoverAnalysis analysis = set.Of().AnalyzeAtHover(plant, set.values);
+  if (analysis.empty())
+    throw InvalidInput(fmt::format("qtune synth --params {}: a '{}' set has no synthesis step", o.params,
+                                   set.controller_name()));
+  if (analysis.routh_hurwitz) {
     const char* names[] = {"phi", "theta", "psi"};
     json rh = json::object();
     for (int i = 0; i < 3; ++i) {
-      const auto& c = channels[i];
+      const auto& c = (*analysis.routh_hurwitz)[static_cast<std::size_t>(i)];
       Eigen::VectorXcd roots = c.roots;
       rh[names[i]] = {{"a3", c.a3}, {"a2", c.a2}, {"a1", c.a1}, {"a0", c.a0}, {"stable", c.stable},
                       {"roots", ToJson(roots)}};
     }
     doc["routh_hurwitz"] = rh;
-    return doc;
   }
-  control::AttitudeGain gain;
-  if (set.controller_name() == "lqr") {
-    const auto cfg = sim::ToPidLqr(set);
-    gain = control::SynthesizeLqrGain(plant, cfg.q, cfg.r);
-  } else if (set.controller_name() == "hinf") {
-    const auto cfg = sim::ToPidHinf(set);
-    gain = control::SynthesizeHinfGain(plant, cfg.wa, cfg.wr, cfg.wu);
+  if (!analysis.gain) return doc;
+  const control::AttitudeGain& gain = *analysis.gain;
+  if (analysis.gain_has_gamma) {
     doc["gamma_opt"] = Number(gain.gamma_opt);
     doc["gamma"] = Number(gain.gamma);
     doc["closed_loop_norm"] = Number(gain.closed_loop_norm);
-  } else {
-    throw InvalidInput(fmt::format("qtune synth --params {}: a '{}' set has no synthesis step", o.params,
-                                   set.controller_name()));
   }
   doc["status"] = gain.status;
   doc["K"] = ToJson(Eigen::MatrixXd(gain.K));
@@ -200,7 +196,9 @@ int RunSynth(const SynthOptions& o) {
     if (o.problem == "care") throw InvalidInput("qtune synth care: takes --input, not --params");
     doc = SynthForParams(o);
   } else {
-    if (o.problem == "pid") throw InvalidInput("qtune synth pid: takes --params, not --input");
+    if (o.problem != "care" && o.problem != "lqr" && o.problem != "hinf")
+      throw InvalidInput(fmt::format(
+          "qtune synth {}: takes --params, not --input (--input is for care, lqr, hinf)", o.problem));
     if (!o.plant.empty()) throw InvalidInput("qtune synth: --plant applies to --params only (--input carries its matrices)");
     const json in = ReadSynthInput(o.input);
     try {
@@ -223,9 +221,14 @@ int RunSynth(const SynthOptions& o) {
 Run SetupSynth(CLI::App& app) {
   auto o = std::make_shared<SynthOptions>();
   CLI::App* sub = app.add_subcommand("synth", "Riccati / LQR / H-infinity synthesis, and the Sec. 2.6 checks");
-  sub->add_option("problem", o->problem, "care, lqr, hinf, or pid (--params only)")
+  // care, lqr, hinf with --input; with --params, any registered controller whose law has a linear analysis.
+  std::vector<std::string> problems = {"care"};
+  for (const std::string& name : sim::ControllerNames()) problems.push_back(name);
+  sub->add_option("problem", o->problem,
+                  fmt::format("care, lqr or hinf (--input); with --params a controller ({})",
+                              fmt::join(sim::ControllerNames(), ", ")))
       ->required()
-      ->check(CLI::IsMember({"care", "lqr", "hinf", "pid"}));
+      ->check(CLI::IsMember(problems));
   sub->add_option("--input", o->input, "Matrices as JSON (row-major nested arrays)")->check(NonEmpty());
   sub->add_option("--params", o->params, "A parameter set: the quadrotor attitude model with its weights")->check(NonEmpty());
   sub->add_option("--plant", o->plant, "Plant parameter file for --params (default: Table 2)")->check(NonEmpty());

@@ -603,6 +603,10 @@ TEST_F(Cli, SynthBadMatrices) {
   ExpectError(Run({"synth", "lqr", "--input", missing.string(), "--params", "lqr-pso"}), 1, {"exactly one"});
   ExpectError(Run({"synth", "lqr", "--params", "smc-pso"}), 1, {"smc"});
   ExpectError(Run({"synth", "riccati", "--input", missing.string()}), 2, {"riccati"});
+  // Laws without a linear analysis say so; --input is for the matrix problems only.
+  ExpectError(Run({"synth", "smc", "--params", "smc-pso"}), 1,
+              {"smc-pso", "'smc' set has no synthesis step"});
+  ExpectError(Run({"synth", "so3", "--input", missing.string()}), 1, {"synth so3", "takes --params"});
 }
 
 }  // namespace

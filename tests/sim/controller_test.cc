@@ -186,6 +186,36 @@ TEST(ControllerPlugin, RegistrationRefusesTakenNamesAndBadDescriptors) {
   EXPECT_THROW(RegisterController(nullptr), InvalidInput);
 }
 
+// qtune synth asks the law what it offers (Controller::AnalyzeAtHover), not its name: the shipped laws'
+// analyses are the synthesis and stability functions of lib/control on the same values, and a law without a
+// synthesis step or a linear check (SMC, SO3, a plug-in that declares none) offers nothing.
+TEST(ControllerAnalysis, EachLawOffersItsOwnLinearAnalysisAtHover) {
+  const model::QuadrotorParams plant = io::DefaultPlantParams();
+  const ParameterSet pid = io::ResolveParameterSet("pid-pso");
+  const HoverAnalysis a_pid = pid.Of().AnalyzeAtHover(plant, pid.values);
+  ASSERT_TRUE(a_pid.routh_hurwitz && !a_pid.gain);
+  const auto rh = control::PidRouthHurwitz(plant, ToPidPid(pid).inner);
+  for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ((*a_pid.routh_hurwitz)[i].a0, rh[i].a0) << i;
+  const ParameterSet lqr = io::ResolveParameterSet("lqr-pso");
+  const HoverAnalysis a_lqr = lqr.Of().AnalyzeAtHover(plant, lqr.values);
+  ASSERT_TRUE(a_lqr.gain && !a_lqr.routh_hurwitz);
+  EXPECT_FALSE(a_lqr.gain_has_gamma);
+  EXPECT_EQ(a_lqr.gain->K, control::SynthesizeLqrGain(plant, ToPidLqr(lqr).q, ToPidLqr(lqr).r).K);
+  const ParameterSet hinf = io::ResolveParameterSet("hinf-pso");
+  const HoverAnalysis a_hinf = hinf.Of().AnalyzeAtHover(plant, hinf.values);
+  ASSERT_TRUE(a_hinf.gain);
+  EXPECT_TRUE(a_hinf.gain_has_gamma);
+  EXPECT_TRUE(a_hinf.gain->ok);
+  EXPECT_NEAR(a_hinf.gain->gamma / a_hinf.gain->gamma_opt, 1.01, 1e-12);
+  for (const char* name : {"smc-pso", "so3-baseline"}) {
+    const ParameterSet set = io::ResolveParameterSet(name);
+    EXPECT_TRUE(set.Of().AnalyzeAtHover(plant, set.values).empty()) << name;
+  }
+  EXPECT_TRUE(TestPd().AnalyzeAtHover(plant, std::vector<double>{20, 1.2, 11, 3.0, 0.6}).empty());
+  // The values are validated first, as for a simulation.
+  EXPECT_THROW(lqr.Of().AnalyzeAtHover(plant, std::vector<double>(12, -1.0)), InvalidInput);
+}
+
 TEST(So3Controller, ShippedBaselineIsStableOnEveryScenario) {
   const model::QuadrotorParams plant = io::DefaultPlantParams();
   const ParameterSet set = io::ResolveParameterSet("so3-baseline");

@@ -34,6 +34,12 @@ void Controller::Validate(std::span<const double> values, std::string_view origi
 
 void Controller::ValidateMore(std::span<const double>, std::string_view) const {}
 
+HoverAnalysis Controller::AnalyzeAtHover(const model::QuadrotorParams&,
+                                         std::span<const double> values) const {
+  Validate(values, "parameter set");
+  return {};
+}
+
 std::optional<SimulationInfo> Controller::SimulateCascadeSamples(const model::QuadrotorParams& plant,
                                                                  std::span<const double> values,
                                                                  const Scenario& scenario,

@@ -37,6 +37,10 @@ struct HinfTraits {
     return info;
   }
   static control::OuterLoopGains OuterGains(std::span<const double> v) { return detail::FixedFilterOuterGains(v); }
+  static HoverAnalysis AnalyzeAtHover(const model::QuadrotorParams& plant, std::span<const double> v) {
+    const PidHinfConfig c = HinfConfig(v);
+    return {control::SynthesizeHinfGain(plant, c.wa, c.wr, c.wu), true, std::nullopt};
+  }
   static std::optional<Law> MakeLaw(const model::QuadrotorParams& plant, std::span<const double> v,
                                     SynthesisInfo* info) {
     const PidHinfConfig c = HinfConfig(v);

@@ -36,6 +36,10 @@ struct LqrTraits {
     return info;
   }
   static control::OuterLoopGains OuterGains(std::span<const double> v) { return detail::FixedFilterOuterGains(v); }
+  static HoverAnalysis AnalyzeAtHover(const model::QuadrotorParams& plant, std::span<const double> v) {
+    const PidLqrConfig c = LqrConfig(v);
+    return {control::SynthesizeLqrGain(plant, c.q, c.r), false, std::nullopt};
+  }
   static std::optional<Law> MakeLaw(const model::QuadrotorParams& plant, std::span<const double> v,
                                     SynthesisInfo* info) {
     const PidLqrConfig c = LqrConfig(v);

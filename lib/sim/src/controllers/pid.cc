@@ -1,6 +1,7 @@
 // PID-PID (Sec. 2.4.2): the filtered attitude PID of qtune/control/inner_laws.h; the only configuration that
 // tunes the outer filter bandwidth N_f.
 #include "builtin.h"
+#include "qtune/control/stability.h"
 #include "qtune/sim/controller_plugin.h"
 #include "qtune/sim/shipped_controllers.h"
 
@@ -27,6 +28,9 @@ struct PidTraits {
     return info;
   }
   static control::OuterLoopGains OuterGains(std::span<const double> v) { return {v[0], v[1], v[2], v[3]}; }
+  static HoverAnalysis AnalyzeAtHover(const model::QuadrotorParams& plant, std::span<const double> v) {
+    return {std::nullopt, false, control::PidRouthHurwitz(plant, control::PidGains{v[4], v[5], v[6], v[7]})};
+  }
   static std::optional<Law> MakeLaw(const model::QuadrotorParams&, std::span<const double> v, SynthesisInfo*) {
     return Law(control::PidGains{v[4], v[5], v[6], v[7]});
   }

@@ -12,6 +12,7 @@
 // ParameterSet stay valid.
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <optional>
@@ -21,6 +22,8 @@
 #include <utility>
 #include <vector>
 
+#include "qtune/control/attitude_synthesis.h"
+#include "qtune/control/stability.h"
 #include "qtune/model/disturbance.h"
 #include "qtune/model/params.h"
 #include "qtune/ode/dormand_prince.h"
@@ -61,6 +64,18 @@ struct SynthesisInfo {
   double gamma_opt = std::nan("");  // H-infinity only
   double gamma = std::nan("");
   double closed_loop_norm = std::nan("");
+};
+
+// What a law offers to the linear analysis of its inner loop on the hover attitude model (Sec. 2.6; `qtune
+// synth NAME --params SET`): the state-feedback gain its synthesis step computes (LQR, H-infinity: status, K,
+// residual, closed-loop poles, and gamma for H-infinity), and/or the Routh-Hurwitz check of its three
+// channels (PID, Sec. 2.6.4). Empty: the law has neither (SMC, SO3).
+struct HoverAnalysis {
+  std::optional<control::AttitudeGain> gain;
+  bool gain_has_gamma =
+      false;  // the gain comes from a gamma iteration: gamma_opt, gamma, ||T_zw|| are reported
+  std::optional<std::array<control::PidChannelStability, 3>> routh_hurwitz;
+  bool empty() const { return !gain && !routh_hurwitz; }
 };
 
 // A law ready for the attitude-only plant of D3 (Sec. 2.8.1): synthesis done once, many simulations.
@@ -105,6 +120,10 @@ class Controller {
   virtual std::unique_ptr<const PreparedAttitudeLaw> PrepareAttitude(const model::QuadrotorParams& plant,
                                                                      std::span<const double> values,
                                                                      SynthesisInfo* synthesis) const = 0;
+  // The law's linear analysis at hover for `values` (validated first, as SimulateCascade does): what
+  // `qtune synth` reports, so that it asks the law instead of comparing names. The default is empty.
+  virtual HoverAnalysis AnalyzeAtHover(const model::QuadrotorParams& plant,
+                                       std::span<const double> values) const;
 
  protected:
   // Relations between parameters beyond each one's sign; the default has none.

@@ -68,6 +68,16 @@ class CascadeController final : public Controller {
     return std::make_unique<const Prepared>(std::move(*law));
   }
 
+  // Traits::AnalyzeAtHover(plant, values) when the traits define it (a law with a synthesis step or a linear
+  // check), else empty.
+  HoverAnalysis AnalyzeAtHover(const model::QuadrotorParams& plant,
+                               std::span<const double> values) const override {
+    Validate(values, "parameter set");
+    if constexpr (requires { Traits::AnalyzeAtHover(plant, values); })
+      return Traits::AnalyzeAtHover(plant, values);
+    return {};
+  }
+
  protected:
   void ValidateMore(std::span<const double> values, std::string_view origin) const override {
     if constexpr (requires { Traits::ValidateMore(values, origin); }) Traits::ValidateMore(values, origin);
