@@ -1,9 +1,13 @@
-// qtune list: controllers (with their parameters, bounds and units), objectives, optimizers, scenarios and
-// published parameter sets.
+// qtune list: controllers (with their parameters, bounds and units), objectives, the reported metrics,
+// optimizers, scenarios and published parameter sets.
 #include <cstdio>
+#include <map>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "common.h"
+#include "qtune/sim/metric_table.h"
 #include "qtune/solvers/registry.h"
 
 namespace qtune::cli {
@@ -30,6 +34,24 @@ int RunList(bool data_dir_only) {
     const problems::ObjectiveSpec spec = problems::ResolveObjective(name);
     fmt::print("  {:<14} on {:<10} {}\n", name, spec.scenario, spec.description);
   }
+  // The reported metrics (sim::ReportedMetrics()), one line per JSON path with the scenario kinds reporting
+  // it.
+  fmt::print("metrics (the JSON paths of evaluate and sweep; objective terms and penalties):\n");
+  std::vector<std::string> paths;
+  std::map<std::string, std::vector<std::string>> kinds;
+  std::map<std::string, const sim::ReportedMetric*> first;
+  for (const sim::ReportedMetric& m : sim::ReportedMetrics()) {
+    if (!first.count(m.path)) {
+      paths.push_back(m.path);
+      first[m.path] = &m;
+    }
+    kinds[m.path].emplace_back(MetricsKindName(m.kind));
+  }
+  for (const std::string& path : paths) {
+    const sim::ReportedMetric& m = *first[path];
+    fmt::print("  {:<34} {:<8} {}{}\n", path, m.unit.empty() ? "-" : m.unit, fmt::join(kinds[path], ", "),
+               m.not_for_objectives ? fmt::format(" (not for objectives: {})", m.not_for_objectives) : "");
+  }
   fmt::print("optimizers (--optimizer; pipelines GLOBAL+REFINER, e.g. pso+bobyqa):\n");
   for (const solvers::OptimizerDescriptor* d : solvers::Optimizers()) {
     const bool refiner = d->role == solvers::OptimizerDescriptor::Role::kRefiner;
@@ -52,8 +74,8 @@ int RunList(bool data_dir_only) {
 }  // namespace
 
 Run SetupList(CLI::App& app) {
-  CLI::App* sub =
-      app.add_subcommand("list", "List controllers, objectives, optimizers, scenarios and published parameter sets");
+  CLI::App* sub = app.add_subcommand(
+      "list", "List controllers, objectives, metrics, optimizers, scenarios and published parameter sets");
   auto data_dir_only = std::make_shared<bool>(false);
   sub->add_flag("--data-dir", *data_dir_only, "Print only the data directory in use (QTUNE_DATA_DIR or the installed one)");
   return [data_dir_only] { return RunList(*data_dir_only); };

@@ -1,9 +1,12 @@
 #include "report.h"
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include <fmt/format.h>
+#include "qtune/sim/metric_table.h"
 
 namespace qtune::cli {
 
@@ -25,50 +28,35 @@ json ToJson(const sim::SynthesisInfo& info) {
           {"closed_loop_norm", Number(info.closed_loop_norm)}};
 }
 
-json ToJson(const sim::StepResponseMetrics& m) {
-  return {{"rise_time", Number(m.rise_time)}, {"settling_time", Number(m.settling_time)},
-          {"overshoot_pct", Number(m.overshoot_pct)}, {"sse", Number(m.sse)},
-          {"iae", Number(m.iae)}, {"itae", Number(m.itae)}};
+namespace {
+
+// The reported metrics of `kind` (sim::ReportedMetrics(), the one table), each at its JSON path.
+template <class Evaluation, class Read>
+json Metrics(sim::MetricsKind kind, const Evaluation& e, Read read) {
+  json out = json::object();
+  for (const sim::ReportedMetric& m : sim::ReportedMetrics()) {
+    if (m.kind != kind) continue;
+    std::string pointer = "/" + m.path;
+    std::replace(pointer.begin(), pointer.end(), '.', '/');
+    out[json::json_pointer(pointer)] = Number(read(m)(e));  // creates the enclosing objects
+  }
+  return out;
 }
 
+}  // namespace
+
 json ToJson(const sim::StepEvaluation& e) {
-  json channels = json::object();
-  for (int i = 0; i < 6; ++i) channels[sim::kStepChannelNames[i]] = ToJson(e.channels[i]);
-  json position = ToJson(e.position), attitude = ToJson(e.attitude);
-  position.erase("sse");
-  attitude.erase("sse");
-  json out = {{"simulation", ToJson(e.sim)},
-          {"channels", channels},
-          {"position", position},
-          {"attitude", attitude},
-          {"omega_rms", Number(e.omega_rms)},
-          {"saturation_pct", Number(e.saturation_pct)},
-          {"effort", Number(e.effort)},
-          {"effort_normalized", Number(e.effort_normalized)}};
+  json out = Metrics(
+      sim::MetricsKind::kStep, e, [](const sim::ReportedMetric& m) -> const auto& { return m.step; });
+  out["simulation"] = ToJson(e.sim);
   if (e.synthesis.performed) out["synthesis"] = ToJson(e.synthesis);
   return out;
 }
 
 json ToJson(const sim::TrackingEvaluation& e) {
-  const auto& t = e.tracking;
-  json out = {{"simulation", ToJson(e.sim)},
-          {"rmse", Number(t.rmse)},
-          {"mae", Number(t.mae)},
-          {"iae", Number(t.iae)},
-          {"ise", Number(t.ise)},
-          {"wind_rmse", Number(t.wind_rmse)},
-          {"wind_max_error", Number(t.wind_max_error)},
-          {"recovery_threshold", Number(t.recovery_threshold)},
-          {"recovery_time", Number(t.recovery_time)},
-          {"recovery_threshold_output_grid",
-           e.recovery_on_output_grid ? Number(e.recovery_on_output_grid->threshold) : json(nullptr)},
-          {"recovery_time_output_grid",
-           e.recovery_on_output_grid ? Number(e.recovery_on_output_grid->recovery_time) : json(nullptr)},
-          {"tilt_max_deg", Number(e.tilt_max_deg)},
-          {"tilt_max_wind_deg", Number(e.tilt_max_wind_deg)},
-          {"effort", Number(e.effort)},
-          {"effort_normalized", Number(e.effort_normalized)},
-          {"saturation_pct", Number(e.saturation_pct)}};
+  json out = Metrics(
+      sim::MetricsKind::kTracking, e, [](const sim::ReportedMetric& m) -> const auto& { return m.tracking; });
+  out["simulation"] = ToJson(e.sim);
   if (e.synthesis.performed) out["synthesis"] = ToJson(e.synthesis);
   return out;
 }
@@ -84,40 +72,24 @@ json ToJson(const sim::AzimuthMetrics& m) {
 
 json ToJson(const sim::SweepEvaluation& e) {
   json azimuths = json::array();
-  double p_max = 0.0, q_max = 0.0, r_max = 0.0, rate_rp_max = 0.0;
   for (std::size_t k = 0; k < e.azimuths.size(); ++k) {
     json a = ToJson(e.azimuths[k]);
     a["simulation"] = ToJson(e.sims.at(k));
     azimuths.push_back(a);
-    p_max = std::max(p_max, e.azimuths[k].p_max);
-    q_max = std::max(q_max, e.azimuths[k].q_max);
-    r_max = std::max(r_max, e.azimuths[k].r_max);
-    rate_rp_max = std::max(rate_rp_max, e.azimuths[k].rate_rp_max);
   }
-  const auto& s = e.summary;
   json sectors = json::array();
-  for (const auto& sec : s.sectors) {
+  for (const auto& sec : e.summary.sectors) {
     sectors.push_back({{"class", std::string(sim::D3ClassName(sec.cls))},
                        {"from_deg", sec.from_deg},
                        {"to_deg", sec.to_deg},
                        {"wraps", sec.wraps}});
   }
-  json summary = {{"coverage_pct", Number(s.coverage_pct)},
-                  {"recovered_coverage_pct", Number(s.recovered_coverage_pct)},
-                  {"worst_tilt_deg", Number(s.worst_tilt_deg)},
-                  {"worst_excursion_deg", Number(s.worst_excursion_deg)},
-                  {"worst_direction_deg", Number(s.worst_direction_deg)},
-                  {"worst_tilt_direction_deg", Number(s.worst_tilt_direction_deg)},
-                  {"max_saturation_pct", Number(s.max_saturation_pct)},
-                  {"worst_recovery_time", Number(s.worst_recovery_time)},
-                  {"effort_diff_mean", Number(s.effort_diff_mean)},
-                  {"p_max", Number(p_max)},
-                  {"q_max", Number(q_max)},
-                  {"r_max", Number(r_max)},
-                  {"rate_rp_max", Number(rate_rp_max)},
-                  {"sectors", sectors}};
+  json out = Metrics(
+      sim::MetricsKind::kSweep, e, [](const sim::ReportedMetric& m) -> const auto& { return m.sweep; });
+  out["summary"]["sectors"] = sectors;
   // Nothing simulated (failed synthesis): no summary rather than a made-up one (docs/model.md section 4).
-  json out = {{"azimuths", azimuths}, {"summary", e.azimuths.empty() ? json(nullptr) : summary}};
+  if (e.azimuths.empty()) out["summary"] = nullptr;
+  out["azimuths"] = azimuths;
   if (e.synthesis.performed) out["synthesis"] = ToJson(e.synthesis);
   return out;
 }
@@ -173,20 +145,10 @@ void PrintComparison(std::FILE* out, const json& ours, const json& paper) {
 
 namespace {
 
-// The unit of a reported metric, by its name (docs/model.md section 4); "" for none.
-std::string_view UnitOf(std::string_view key) {
-  if (key.ends_with("_pct")) return "%";
-  if (key.ends_with("_deg")) return "deg";
-  if (key.ends_with("_time") || key.ends_with("_time_output_grid") || key == "t_end") return "s";
-  if (key == "rmse" || key == "mae" || key == "wind_rmse" || key == "wind_max_error" ||
-      key.starts_with("recovery_threshold"))
-    return "m";
-  if (key == "iae") return "m s";
-  if (key == "ise") return "m^2 s";
-  if (key == "effort" || key.starts_with("effort_diff")) return "N^2 s";
-  if (key == "effort_normalized") return "s";
-  if (key.ends_with("_max") || key == "omega_rms") return "rad/s";
-  return "";
+// The unit of a reported metric (sim::ReportedMetrics()); "" for none.
+std::string_view UnitOf(sim::MetricsKind kind, std::string_view path) {
+  const sim::ReportedMetric* m = sim::FindReportedMetric(path, kind);
+  return m ? std::string_view(m->unit) : std::string_view();
 }
 
 // "key [unit]" for column headers.
@@ -243,17 +205,19 @@ void PrintTrackingTable(std::FILE* out, const json& ours) {
   fmt::print(out, "\n");
   for (const auto& [key, value] : ours.items()) {
     if (!value.is_number() && !value.is_null()) continue;  // names and nested objects are printed elsewhere
-    fmt::print(out, "{:<32} {:>12} {}\n", key, Cell(value, 6), UnitOf(key));
+    fmt::print(out, "{:<32} {:>12} {}\n", key, Cell(value, 6), UnitOf(sim::MetricsKind::kTracking, key));
   }
 }
 
 void PrintSweepTable(std::FILE* out, const json& ours) {
   PrintSynthesis(out, ours);
   if (ours["azimuths"].empty()) return;  // nothing was simulated (failed synthesis)
+  // The per-azimuth columns (docs/model.md section 4.4) and their units.
   const char* keys[] = {"tilt_max_deg", "excursion_max_deg", "rate_rp_max", "r_max", "effort_diff",
                         "saturation_pct", "recovery_time"};
+  const char* units[] = {"deg", "deg", "rad/s", "rad/s", "N^2 s", "%", "s"};
   fmt::print(out, "{:>13}", "azimuth [deg]");
-  for (const char* k : keys) fmt::print(out, " {:>25}", WithUnit(k, UnitOf(k)));
+  for (int i = 0; i < 7; ++i) fmt::print(out, " {:>25}", WithUnit(keys[i], units[i]));
   fmt::print(out, "  {:<20} {}\n", "class", "simulation");
   for (const auto& a : ours["azimuths"]) {
     fmt::print(out, "{:>13}", Cell(a["azimuth_deg"]));
@@ -264,7 +228,8 @@ void PrintSweepTable(std::FILE* out, const json& ours) {
   const json& s = ours["summary"];
   for (const auto& [key, value] : s.items()) {
     if (key == "sectors") continue;
-    fmt::print(out, "{:<26} {:>12} {}\n", key, Cell(value, 6), UnitOf(key));
+    fmt::print(out, "{:<26} {:>12} {}\n", key, Cell(value, 6),
+               UnitOf(sim::MetricsKind::kSweep, "summary." + key));
   }
   fmt::print(out, "sectors:");
   for (const auto& sec : s["sectors"]) {

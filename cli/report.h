@@ -19,7 +19,6 @@ json Number(const std::optional<double>& v);
 
 json ToJson(const sim::SimulationInfo& info);
 json ToJson(const sim::SynthesisInfo& info);
-json ToJson(const sim::StepResponseMetrics& m);
 json ToJson(const sim::StepEvaluation& e);
 json ToJson(const sim::TrackingEvaluation& e);
 json ToJson(const sim::AzimuthMetrics& m);

@@ -53,104 +53,8 @@ ObjectiveParts Objective(const sim::StepEvaluation& e, const ObjectiveWeights& w
   return Objective(sim::StepObjectiveTermsOf(e), w, horizon);
 }
 
-// ---- The metric catalogue: one accessor per reported metric, by the JSON path evaluate/sweep print it under.
-// An accessor returns nullopt for a metric that is undefined for this response (never settles, ...).
-struct BoundObjective::Accessor {
-  std::string name;
-  sim::MetricsKind kind;
-  std::function<std::optional<double>(const sim::StepEvaluation&)> step;
-  std::function<std::optional<double>(const sim::TrackingEvaluation&)> tracking;
-  std::function<std::optional<double>(const sim::SweepEvaluation&)> sweep;
-  // Set for a metric the scenario kind reports but never defines (always null): an objective on it could only
-  // ever score its 'undefined' value, so naming it is an error, with this reason.
-  const char* never_defined = nullptr;
-};
-
+// ---- The metrics an objective reads: the rows of the reported-metric table (qtune/sim/metric_table.h).
 namespace {
-
-using Accessor = BoundObjective::Accessor;
-
-std::optional<double> Defined(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
-
-std::vector<Accessor> BuildCatalogue() {
-  std::vector<Accessor> c;
-  auto step = [&](std::string name, std::function<std::optional<double>(const sim::StepEvaluation&)> f) {
-    c.push_back({std::move(name), sim::MetricsKind::kStep, std::move(f), {}, {}});
-  };
-  auto response = [&](const std::string& prefix, auto get) {
-    step(prefix + ".rise_time", [get](const sim::StepEvaluation& e) { return get(e).rise_time; });
-    step(prefix + ".settling_time", [get](const sim::StepEvaluation& e) { return get(e).settling_time; });
-    step(prefix + ".overshoot_pct", [get](const sim::StepEvaluation& e) { return get(e).overshoot_pct; });
-    step(prefix + ".sse", [get](const sim::StepEvaluation& e) { return Defined(get(e).sse); });
-    step(prefix + ".iae", [get](const sim::StepEvaluation& e) { return Defined(get(e).iae); });
-    step(prefix + ".itae", [get](const sim::StepEvaluation& e) { return Defined(get(e).itae); });
-  };
-  for (int i = 0; i < 6; ++i) {
-    response(std::string("channels.") + sim::kStepChannelNames[i],
-             [i](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.channels[i]; });
-  }
-  response("position", [](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.position; });
-  response("attitude", [](const sim::StepEvaluation& e) -> const sim::StepResponseMetrics& { return e.attitude; });
-  // evaluate reports no aggregate steady-state error (it is per channel)
-  std::erase_if(c, [](const Accessor& a) { return a.name == "position.sse" || a.name == "attitude.sse"; });
-  for (Accessor& a : c) {
-    if (a.name == "channels.phi.overshoot_pct" || a.name == "channels.theta.overshoot_pct")
-      a.never_defined = "roll and pitch have no overshoot (their reference does not step: docs/model.md section 4.2)";
-  }
-  step("omega_rms", [](const sim::StepEvaluation& e) { return Defined(e.omega_rms); });
-  step("saturation_pct", [](const sim::StepEvaluation& e) { return Defined(e.saturation_pct); });
-  step("effort", [](const sim::StepEvaluation& e) { return Defined(e.effort); });
-  step("effort_normalized", [](const sim::StepEvaluation& e) { return Defined(e.effort_normalized); });
-
-  auto track = [&](std::string name, std::function<std::optional<double>(const sim::TrackingEvaluation&)> f) {
-    c.push_back({std::move(name), sim::MetricsKind::kTracking, {}, std::move(f), {}});
-  };
-  track("rmse", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.rmse); });
-  track("mae", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.mae); });
-  track("iae", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.iae); });
-  track("ise", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.ise); });
-  track("wind_rmse", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.wind_rmse); });
-  track("wind_max_error", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.wind_max_error); });
-  track("recovery_threshold", [](const sim::TrackingEvaluation& e) { return Defined(e.tracking.recovery_threshold); });
-  track("recovery_time", [](const sim::TrackingEvaluation& e) { return e.tracking.recovery_time; });
-  track("recovery_time_output_grid", [](const sim::TrackingEvaluation& e) {
-    return e.recovery_on_output_grid ? e.recovery_on_output_grid->recovery_time : std::nullopt;
-  });
-  track("tilt_max_deg", [](const sim::TrackingEvaluation& e) { return Defined(e.tilt_max_deg); });
-  track("tilt_max_wind_deg", [](const sim::TrackingEvaluation& e) { return Defined(e.tilt_max_wind_deg); });
-  track("effort", [](const sim::TrackingEvaluation& e) { return Defined(e.effort); });
-  track("effort_normalized", [](const sim::TrackingEvaluation& e) { return Defined(e.effort_normalized); });
-  track("saturation_pct", [](const sim::TrackingEvaluation& e) { return Defined(e.saturation_pct); });
-
-  auto sweep = [&](std::string name, std::function<std::optional<double>(const sim::SweepEvaluation&)> f) {
-    c.push_back({"summary." + name, sim::MetricsKind::kSweep, {}, {}, std::move(f)});
-  };
-  sweep("coverage_pct", [](const sim::SweepEvaluation& e) { return Defined(e.summary.coverage_pct); });
-  sweep("recovered_coverage_pct",
-        [](const sim::SweepEvaluation& e) { return Defined(e.summary.recovered_coverage_pct); });
-  sweep("worst_tilt_deg", [](const sim::SweepEvaluation& e) { return Defined(e.summary.worst_tilt_deg); });
-  sweep("worst_excursion_deg", [](const sim::SweepEvaluation& e) { return Defined(e.summary.worst_excursion_deg); });
-  sweep("max_saturation_pct", [](const sim::SweepEvaluation& e) { return Defined(e.summary.max_saturation_pct); });
-  sweep("worst_recovery_time", [](const sim::SweepEvaluation& e) { return e.summary.worst_recovery_time; });
-  sweep("effort_diff_mean", [](const sim::SweepEvaluation& e) { return Defined(e.summary.effort_diff_mean); });
-  auto max_over = [](double sim::AzimuthMetrics::*field) {
-    return [field](const sim::SweepEvaluation& e) -> std::optional<double> {
-      double m = 0.0;
-      for (const auto& a : e.azimuths) m = std::max(m, a.*field);
-      return Defined(m);
-    };
-  };
-  sweep("p_max", max_over(&sim::AzimuthMetrics::p_max));
-  sweep("q_max", max_over(&sim::AzimuthMetrics::q_max));
-  sweep("r_max", max_over(&sim::AzimuthMetrics::r_max));
-  sweep("rate_rp_max", max_over(&sim::AzimuthMetrics::rate_rp_max));
-  return c;
-}
-
-const std::vector<Accessor>& Catalogue() {
-  static const std::vector<Accessor> catalogue = BuildCatalogue();
-  return catalogue;
-}
 
 std::string_view KindName(sim::MetricsKind kind) {
   switch (kind) {
@@ -161,13 +65,13 @@ std::string_view KindName(sim::MetricsKind kind) {
   return "unknown";
 }
 
-const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenario, std::string_view objective) {
-  for (const auto& a : Catalogue()) {
-    if (a.kind != scenario.metrics || a.name != name) continue;
-    if (a.never_defined)
-      throw InvalidInput(fmt::format("objective {}: metric '{}' is never defined on {} scenarios: {}", objective,
-                                     name, KindName(scenario.metrics), a.never_defined));
-    return &a;
+const sim::ReportedMetric* FindMetric(const std::string& name, const sim::Scenario& scenario,
+                                      std::string_view objective) {
+  if (const sim::ReportedMetric* m = sim::FindReportedMetric(name, scenario.metrics)) {
+    if (m->not_for_objectives)
+      throw InvalidInput(fmt::format("objective {}: metric '{}' is not for objectives on {} scenarios: {}",
+                                     objective, name, KindName(scenario.metrics), m->not_for_objectives));
+    return m;
   }
   throw InvalidInput(fmt::format("objective {}: scenario {} ({}) reports no metric '{}' (it reports {})", objective,
                                  scenario.name, KindName(scenario.metrics), Printable(name),
@@ -178,8 +82,8 @@ const Accessor* FindMetric(const std::string& name, const sim::Scenario& scenari
 
 std::vector<std::string> MetricNames(sim::MetricsKind kind) {
   std::vector<std::string> names;
-  for (const auto& a : Catalogue()) {
-    if (a.kind == kind && !a.never_defined) names.push_back(a.name);
+  for (const sim::ReportedMetric& m : sim::ReportedMetrics()) {
+    if (m.kind == kind && !m.not_for_objectives) names.push_back(m.path);
   }
   return names;
 }
@@ -477,7 +381,7 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
       break;
     }
   }
-  auto read = [&](const Accessor* a) -> std::optional<double> {
+  auto read = [&](const sim::ReportedMetric* a) -> std::optional<double> {
     if (step) return a->step(*step);
     if (tracking) return a->tracking(*tracking);
     return a->sweep(*sweep);

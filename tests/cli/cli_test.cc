@@ -151,6 +151,17 @@ TEST_F(Cli, ListShowsControllersScenariosAndPublishedSets) {
                         "r_4       [0.01, 2]", "kr_rp     [1, 900] 1/s^2", "ki_o      [0.1, 20] 1/s^3 (may be 0)"}) {
     EXPECT_NE(r.out.find(s), std::string::npos) << "'" << s << "' not listed";
   }
+  // The metric table: path, unit, the scenario kinds reporting it, and why an objective may not use a row.
+  for (const char* s :
+       {"  rmse                               m        tracking\n",
+        "  effort                             N^2 s    step, tracking\n",
+        "  channels.theta.iae                 rad s    step\n",
+        "  summary.worst_direction_deg        deg      sweep (not for objectives: a direction",
+        "  channels.phi.overshoot_pct         %        step (not for objectives: roll and pitch"}) {
+    EXPECT_NE(r.out.find(s), std::string::npos) << "'" << s << "' not listed";
+  }
+  // The optimizer table: name, role, description.
+  EXPECT_NE(r.out.find("  nlopt:bobyqa       refiner NLopt BOBYQA"), std::string::npos);
 }
 
 TEST_F(Cli, HelpAndVersionExitZero) {

@@ -148,28 +148,38 @@ TEST(Objective, FilesAreStrict) {
     const char* text;
     const char* message;
   };
-  for (const Case& c : std::initializer_list<Case>{
-           {R"({"scenario": "d2", "terms": [], "failure_penalty": 1})", "missing key 'kind'"},
-           {R"({"kind": "magic", "scenario": "d2", "failure_penalty": 1})", "'kind' must be \"j\" or \"weighted_sum\""},
-           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1, "wieght": 2}],
-                "failure_penalty": 1})", "unknown key 'wieght'"},
-           {R"({"kind": "weighted_sum", "scenario": "d2", "penalties": [{"metric": "rmse", "above": 1, "below": 2,
-                "weight": 1}], "failure_penalty": 1})", "exactly one of 'above' or 'below'"},
-           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
-                "failure_penalty": 1, "failure_penalty": 2})", "appears twice"},
-           {R"({"kind": "weighted_sum", "scenario": "d9", "terms": [{"metric": "rmse", "weight": 1}],
-                "failure_penalty": 1})", "names no shipped scenario"},
-           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
-                "failure_penalty": 0})", "failure_penalty"},
-           {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "summary.worst_tilt_deg",
-                "weight": 1}], "failure_penalty": 1})", "reports no metric 'summary.worst_tilt_deg'"},
-           {R"({"kind": "j", "scenario": "s1-tuning", "terms": []})", "unknown key 'terms'"},
-           // Reported, but always null on a step scenario: an objective on it would score a constant.
-           {R"({"kind": "weighted_sum", "scenario": "s1", "terms": [{"metric": "channels.phi.overshoot_pct",
-                "weight": 1}], "failure_penalty": 1})", "'channels.phi.overshoot_pct' is never defined on step"},
-           {R"({"kind": "weighted_sum", "scenario": "d1", "penalties": [{"metric": "channels.theta.overshoot_pct",
-                "above": 1, "weight": 1}], "failure_penalty": 1})", "roll and pitch have no overshoot"},
-       }) {
+  for (
+      const Case& c : std::initializer_list<Case>{
+          {R"({"scenario": "d2", "terms": [], "failure_penalty": 1})", "missing key 'kind'"},
+          {R"({"kind": "magic", "scenario": "d2", "failure_penalty": 1})",
+           "'kind' must be \"j\" or \"weighted_sum\""},
+          {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1, "wieght": 2}],
+                "failure_penalty": 1})",
+           "unknown key 'wieght'"},
+          {R"({"kind": "weighted_sum", "scenario": "d2", "penalties": [{"metric": "rmse", "above": 1, "below": 2,
+                "weight": 1}], "failure_penalty": 1})",
+           "exactly one of 'above' or 'below'"},
+          {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 1, "failure_penalty": 2})",
+           "appears twice"},
+          {R"({"kind": "weighted_sum", "scenario": "d9", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 1})",
+           "names no shipped scenario"},
+          {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "rmse", "weight": 1}],
+                "failure_penalty": 0})",
+           "failure_penalty"},
+          {R"({"kind": "weighted_sum", "scenario": "d2", "terms": [{"metric": "summary.worst_tilt_deg",
+                "weight": 1}], "failure_penalty": 1})",
+           "reports no metric 'summary.worst_tilt_deg'"},
+          {R"({"kind": "j", "scenario": "s1-tuning", "terms": []})", "unknown key 'terms'"},
+          // Reported, but always null on a step scenario: an objective on it would score a constant.
+          {R"({"kind": "weighted_sum", "scenario": "s1", "terms": [{"metric": "channels.phi.overshoot_pct",
+                "weight": 1}], "failure_penalty": 1})",
+           "'channels.phi.overshoot_pct' is not for objectives on step"},
+          {R"({"kind": "weighted_sum", "scenario": "d1", "penalties": [{"metric": "channels.theta.overshoot_pct",
+                "above": 1, "weight": 1}], "failure_penalty": 1})",
+           "roll and pitch have no overshoot"},
+      }) {
     const std::string m = MessageOf([&] { LoadObjective(WriteFile("qtune_obj_bad.json", c.text)); });
     EXPECT_NE(m.find(c.message), std::string::npos) << c.text << "\n -> " << m;
     EXPECT_NE(m.find("qtune_obj_bad.json"), std::string::npos) << m;

@@ -13,18 +13,18 @@
 // Thread safety: an Objective is immutable; Evaluate may run concurrently.
 #pragma once
 
+#include <Eigen/Core>
 #include <limits>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include <Eigen/Core>
-
 #include "qtune/model/params.h"
 #include "qtune/opt/problem.h"
 #include "qtune/sim/controller.h"
 #include "qtune/sim/evaluate.h"
+#include "qtune/sim/metric_table.h"
 #include "qtune/sim/scenario.h"
 #include "qtune/sim/step_objective.h"
 
@@ -116,7 +116,8 @@ ObjectiveSpec ResolveObjective(std::string_view name_or_file);
 std::vector<std::string> ShippedObjectiveNames();
 ObjectiveSpec DefaultObjective();  // data/objective/j.json
 
-// The metric names an objective may use on scenarios of `kind`, in the order evaluate/sweep report them.
+// The metric names an objective may use on scenarios of `kind` (the rows of sim::ReportedMetrics() without a
+// not_for_objectives reason), in the order evaluate/sweep report them.
 std::vector<std::string> MetricNames(sim::MetricsKind kind);
 
 // An objective bound to a scenario, its metric names resolved.
@@ -140,15 +141,13 @@ class BoundObjective {
   const ObjectiveSpec& spec() const { return spec_; }
   const sim::Scenario& scenario() const { return scenario_; }
 
-  struct Accessor;  // how a metric is read from an evaluation (objective.cc)
-
  private:
   opt::Evaluation EvaluateBase(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
                                sim::Trajectory* scratch, double prune_above) const;
   ObjectiveSpec spec_;
   sim::Scenario scenario_;
   std::optional<sim::Scenario> margin_scenario_;
-  std::vector<const Accessor*> term_metrics_, penalty_metrics_;
+  std::vector<const sim::ReportedMetric*> term_metrics_, penalty_metrics_;  // rows of sim::ReportedMetrics()
 };
 
 // J of one parameter set on a step scenario, exactly as the default tuning problem computes it but without the
