@@ -215,7 +215,7 @@ void RunSweep(benchmark::State& state, const char* set_name) {
   const auto set = io::ResolveParameterSet(set_name);
   const auto scenario = io::ShippedScenario("d3");
   for (auto _ : state) {
-    const auto e = sim::EvaluateSweep(F().plant, set, scenario, 15.0);
+    const auto e = sim::EvaluateSweep(F().plant, set, scenario, {.azimuth_step_deg = 15.0});
     benchmark::DoNotOptimize(e.summary.coverage_pct);
   }
 }

@@ -257,7 +257,9 @@ int main(int argc, char** argv) {
     const Loop loop = MakeLoop(plant, set, s1);
     // dopri5, the product's path (sim::Simulate with the scenario's settings); its J must be the product's.
     sim::SimulationInfo ref_info;
-    const double ms_ref = 1e3 * Seconds([&] { ref_info = sim::Simulate(loop, s1.horizon, s1.solver, s1.sample_spacing, &tr); });
+    const double ms_ref = 1e3 * Seconds([&] {
+                            ref_info = sim::Simulate(loop, s1.horizon, s1.integrator, s1.sample_spacing, &tr);
+                          });
     if (ref_info.status != ode::Status::kReachedEnd) {
       std::fprintf(stderr, "%s: dopri5 run failed (%s), skipped\n", name.c_str(),
                    std::string(ode::StatusName(ref_info.status)).c_str());

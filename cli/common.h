@@ -216,8 +216,8 @@ inline model::QuadrotorParams PlantFor(const std::string& plant_file) {
                             : io::LoadPlantParams(io::ResolveDataFile(plant_file, "plant", "plant").path);
 }
 
-// Command-line overrides of a scenario's solver and sampling settings (Table 4 values otherwise).
-struct SolverOverrides {
+// Command-line overrides of a scenario's integrator and sampling settings (Table 4 values otherwise).
+struct IntegratorOverrides {
   std::optional<double> rtol, atol, max_step, sample_spacing;
   bool Any() const { return rtol || atol || max_step || sample_spacing; }
 
@@ -229,9 +229,9 @@ struct SolverOverrides {
   }
   // Applies and validates (the scenario's Validate names a bad value).
   void Apply(sim::Scenario* s) const {
-    if (rtol) s->solver.rtol = *rtol;
-    if (atol) s->solver.atol = *atol;
-    if (max_step) s->solver.max_step = *max_step;
+    if (rtol) s->integrator.rtol = *rtol;
+    if (atol) s->integrator.atol = *atol;
+    if (max_step) s->integrator.max_step = *max_step;
     if (sample_spacing) {
       RequirePositive(*sample_spacing, "--sample-spacing");
       s->sample_spacing = *sample_spacing;

@@ -15,7 +15,7 @@ namespace {
 
 struct EvaluateOptions {
   std::string plant;
-  SolverOverrides solver;
+  IntegratorOverrides integrator;
   std::string controller;
   std::string params;
   std::string scenario;
@@ -34,7 +34,7 @@ int RunEvaluate(const EvaluateOptions& o) {
   sim::Scenario scenario =
       ScenarioOfKind(o.scenario, {sim::MetricsKind::kStep, sim::MetricsKind::kTracking},
                      "a step or tracking one (a sweep runs with qtune sweep)");
-  o.solver.Apply(&scenario);
+  o.integrator.Apply(&scenario);
   const model::QuadrotorParams plant = PlantFor(o.plant);
   if (scenario.metrics == sim::MetricsKind::kSweep) {
     throw InvalidInput(fmt::format("--scenario {}: a directional sweep; run 'qtune sweep' for it", o.scenario));
@@ -50,7 +50,7 @@ int RunEvaluate(const EvaluateOptions& o) {
               {"parameters", set.name}};
   doc.update(result);
   // The paper's values apply to its own protocol only: the shipped scenario, the Table 2 plant, Table 4 settings.
-  const bool paper_protocol = o.plant.empty() && !o.solver.Any() && IsShippedScenarioName(o.scenario);
+  const bool paper_protocol = o.plant.empty() && !o.integrator.Any() && IsShippedScenarioName(o.scenario);
   const auto published = paper_protocol ? PublishedResults(scenario.name, set) : std::nullopt;
   // The CSV also carries the wind force of the run and the inputs as fractions of their bounds (for plots).
   if (!o.trajectory.empty())
@@ -95,7 +95,7 @@ Run SetupEvaluate(CLI::App& app) {
                   "Uniform time grid of --trajectory [s], e.g. 0.01 (default: every recorded sample)")
       ->check(RealNumber());
   sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)")->check(NonEmpty());
-  o->solver.Register(sub);
+  o->integrator.Register(sub);
   return [o] { return RunEvaluate(*o); };
 }
 

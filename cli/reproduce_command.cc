@@ -167,7 +167,8 @@ int RunReproduce(const ReproduceOptions& o) {
       fam[prefix + "s1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("s1")));
       fam[prefix + "d1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("d1")));
       fam[prefix + "d2"] = ToJson(sim::EvaluateTracking(plant, *s, io::ShippedScenario("d2")));
-      fam[prefix + "d3"] = ToJson(sim::EvaluateSweep(plant, *s, io::ShippedScenario("d3"), 15.0))["summary"];
+      fam[prefix + "d3"] = ToJson(
+          sim::EvaluateSweep(plant, *s, io::ShippedScenario("d3"), {.azimuth_step_deg = 15.0}))["summary"];
     }
     if (!o.quiet) fmt::print(stderr, "reproduce: {} evaluated on S1, D1, D2, D3\n", c);
     fam.erase("selected_values");

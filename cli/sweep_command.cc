@@ -16,7 +16,7 @@ namespace {
 
 struct SweepOptions {
   std::string plant;
-  SolverOverrides solver;
+  IntegratorOverrides integrator;
   std::string controller;
   std::string params;
   std::string scenario = "d3";
@@ -41,7 +41,7 @@ int RunSweep(const SweepOptions& o) {
   const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   sim::Scenario scenario = ScenarioOfKind(o.scenario, {sim::MetricsKind::kSweep},
                                           "a sweep one (step and tracking scenarios run with qtune evaluate)");
-  o.solver.Apply(&scenario);
+  o.integrator.Apply(&scenario);
   if (scenario.metrics != sim::MetricsKind::kSweep) {
     throw InvalidInput(fmt::format("--scenario {}: not a sweep scenario; run 'qtune evaluate' for it", o.scenario));
   }
@@ -60,7 +60,9 @@ int RunSweep(const SweepOptions& o) {
     fmt::print(stderr, "sweep: {}/{} azimuths, {:.1f} s elapsed (azimuth {} deg: {})\n", done, total, t,
                m.azimuth_deg, sim::D3ClassName(m.cls));
   };
-  const sim::SweepEvaluation e = sim::EvaluateSweep(plant, set, scenario, step, o.disturbance_scale, progress);
+  const sim::SweepEvaluation e = sim::EvaluateSweep(
+      plant, set, scenario,
+      {.azimuth_step_deg = step, .disturbance_scale = o.disturbance_scale, .on_azimuth = progress});
   json doc = {{"scenario", scenario.name},
               {"controller", std::string(set.controller_name())},
               {"parameters", set.name},
@@ -68,7 +70,7 @@ int RunSweep(const SweepOptions& o) {
               {"disturbance_scale", o.disturbance_scale}};
   doc.update(ToJson(e));
   // The paper's D3 row applies only to its own protocol: 15 degree grid, unscaled disturbance.
-  const bool paper_protocol = o.plant.empty() && !o.solver.Any() && IsShippedScenarioName(o.scenario) &&
+  const bool paper_protocol = o.plant.empty() && !o.integrator.Any() && IsShippedScenarioName(o.scenario) &&
                               step == 15.0 && o.disturbance_scale == 1.0 && scenario.name == "d3";
   const auto published = paper_protocol ? PublishedResults("d3", set) : std::nullopt;
   if (format == Format::kJson) {
@@ -113,7 +115,7 @@ Run SetupSweep(CLI::App& app) {
   sub->add_option("--format", o->format, "table or json")->capture_default_str();
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   sub->add_option("--plant", o->plant, "Plant parameter file (default: Table 2, data/plant/table2.json)")->check(NonEmpty());
-  o->solver.Register(sub);
+  o->integrator.Register(sub);
   return [o] { return RunSweep(*o); };
 }
 

@@ -365,7 +365,7 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
       break;
     }
     case sim::MetricsKind::kSweep: {
-      sweep = sim::EvaluateSweep(plant, set, scenario_, std::nullopt, 1.0, {}, scratch);
+      sweep = sim::EvaluateSweep(plant, set, scenario_, {.workspace = scratch});
       if (sweep->synthesis.performed && !sweep->synthesis.ok) return fail(opt::EvalStatus::kSynthesisFailed);
       double steps = 0.0, rhs = 0.0;
       for (const auto& s : sweep->sims) {

@@ -689,7 +689,7 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", notes.string()}), 1,
               {notes.string(), "'notes' must be a string"});
   json d2 = json::parse(ReadAll(data / "scenarios" / "d2.json"));
-  d2["solver"]["output_interval"] = 1e-9;  // used to loop for days in the recovery-grid check
+  d2["integrator"]["output_interval"] = 1e-9;  // used to loop for days in the recovery-grid check
   const auto grid = Write("grid.json", d2.dump());
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", grid.string()}), 1,
               {grid.string(), "output_interval"});
@@ -811,7 +811,7 @@ TEST_F(Cli, SweepWithNumericallyFailedAzimuthsExitsNonZero) {
   // A sweep scenario whose RHS cap is far too small: every azimuth is invalid, and the exit code says so.
   std::ifstream in(std::string(QTUNE_SOURCE_DATA_DIR) + "/scenarios/d3.json");
   json d3 = json::parse(in);
-  d3["solver"]["max_rhs_calls"] = 50;
+  d3["integrator"]["max_rhs_calls"] = 50;
   const auto file = Write("d3-capped.json", d3.dump());
   const Result r = Run({"sweep", "--controller", "pid", "--params", "pid-pso", "--scenario", file.string(),
                         "--azimuth-step", "180", "--format", "json", "--quiet"});

@@ -182,9 +182,9 @@ TEST(Scenarios, EveryShippedScenarioLoadsAndValidates) {
     EXPECT_EQ(by_file.name, name);
     EXPECT_FALSE(by_name.description.empty());
     EXPECT_NO_THROW(by_name.Validate());
-    EXPECT_NO_THROW(by_name.solver.Validate());
+    EXPECT_NO_THROW(by_name.integrator.Validate());
     EXPECT_EQ(by_name.horizon, by_file.horizon);
-    EXPECT_EQ(by_name.solver.rtol, by_file.solver.rtol);
+    EXPECT_EQ(by_name.integrator.rtol, by_file.integrator.rtol);
     EXPECT_EQ(by_name.sample_spacing, 0.001);
   }
 }
@@ -198,9 +198,9 @@ TEST(Scenarios, S1Values) {
   EXPECT_EQ(s.reference.t_step, 0.1);
   EXPECT_EQ(s.reference.position_final, Eigen::Vector3d(2.0, 1.0, 1.0));
   EXPECT_DOUBLE_EQ(s.reference.yaw_final, 15.0 * kDegToRad);
-  EXPECT_EQ(s.solver.rtol, 1e-8);
-  EXPECT_EQ(s.solver.atol, 1e-9);
-  EXPECT_EQ(s.solver.max_step, 0.0);  // null: ode45's default
+  EXPECT_EQ(s.integrator.rtol, 1e-8);
+  EXPECT_EQ(s.integrator.atol, 1e-9);
+  EXPECT_EQ(s.integrator.max_step, 0.0);  // null: ode45's default
   EXPECT_EQ(s.band_fraction, 0.02);
   EXPECT_EQ(s.wind.force_B, Eigen::Vector3d::Zero());  // no disturbance
 }
@@ -225,10 +225,10 @@ TEST(Scenarios, D2Values) {
   EXPECT_EQ(s.reference.angular_rate, 0.6);
   EXPECT_EQ(s.reference.climb_rate, 0.25);
   EXPECT_EQ(s.reference.z0, 0.3);
-  EXPECT_EQ(s.solver.rtol, 1e-7);
-  EXPECT_EQ(s.solver.atol, 1e-8);
-  EXPECT_EQ(s.solver.max_step, 0.01);
-  EXPECT_EQ(s.solver.first_output_interval, 0.01);
+  EXPECT_EQ(s.integrator.rtol, 1e-7);
+  EXPECT_EQ(s.integrator.atol, 1e-8);
+  EXPECT_EQ(s.integrator.max_step, 0.01);
+  EXPECT_EQ(s.integrator.first_output_interval, 0.01);
   EXPECT_EQ(s.wind.force_B, Eigen::Vector3d(2.5, -1.0, -2.6));
   EXPECT_EQ(s.tracking.wind_on, 18.0);
   EXPECT_EQ(s.tracking.wind_off, 21.0);
@@ -242,7 +242,7 @@ TEST(Scenarios, D3Values) {
   EXPECT_EQ(s.plant, sim::PlantKind::kAttitudeOnly);
   EXPECT_EQ(s.metrics, sim::MetricsKind::kSweep);
   EXPECT_EQ(s.horizon, 35.0);
-  EXPECT_EQ(s.solver.rtol, 1e-6);
+  EXPECT_EQ(s.integrator.rtol, 1e-6);
   EXPECT_EQ(s.wind.r_cp, Eigen::Vector3d(0.08, 0.08, 0.05));
   EXPECT_EQ(s.sweep_horizontal_force, 8.0);
   EXPECT_EQ(s.sweep_vertical_force, -1.0);
@@ -515,7 +515,7 @@ constexpr std::string_view kS1 = R"({
   "horizon": 10.0,
   "reference": {"kind": "step", "t_step": 0.1, "position": [2.0, 1.0, 1.0], "yaw_deg": 15.0},
   "disturbance": null,
-  "solver": {"method": "dopri5", "rtol": 1e-8, "atol": 1e-9, "max_step": null, "output_interval": null},
+  "integrator": {"method": "dopri5", "rtol": 1e-8, "atol": 1e-9, "max_step": null, "output_interval": null},
   "sampling": {"max_spacing": 0.001},
   "step_metrics": {"band_fraction": 0.02}
 })";
@@ -575,23 +575,35 @@ TEST_F(ScenarioFileErrors, UnknownTopLevelKey) {
 
 TEST_F(ScenarioFileErrors, UnknownNestedKey) {
   const fs::path solver = Write("solver.json", Replace(kS1, "\"rtol\"", "\"rtoll\""));
-  ExpectInvalid([&] { LoadScenario(solver); }, {solver.string(), "solver", "'rtoll'"});
+  ExpectInvalid([&] { LoadScenario(solver); }, {solver.string(), "integrator", "'rtoll'"});
   const fs::path ref = Write("ref.json", Replace(kS1, "\"t_step\"", "\"t_stop\""));
   ExpectInvalid([&] { LoadScenario(ref); }, {ref.string(), "reference", "'t_stop'"});
 }
 
-TEST_F(ScenarioFileErrors, MissingSolver) {
-  const std::string solver =
-      R"("solver": {"method": "dopri5", "rtol": 1e-8, "atol": 1e-9, "max_step": null, "output_interval": null},)";
-  const fs::path file = Write("no-solver.json", Replace(kS1, solver, ""));
-  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "missing key 'solver'"});
+TEST_F(ScenarioFileErrors, MissingIntegrator) {
+  const std::string block =
+      R"("integrator": {"method": "dopri5", "rtol": 1e-8, "atol": 1e-9, "max_step": null, "output_interval": null},)";
+  const fs::path file = Write("no-integrator.json", Replace(kS1, block, ""));
+  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "missing key 'integrator'"});
 }
 
-TEST_F(ScenarioFileErrors, MissingSolverKey) {
+TEST_F(ScenarioFileErrors, MissingIntegratorKey) {
   const fs::path file = Write("no-atol.json", Replace(kS1, R"("atol": 1e-9, )", ""));
-  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "solver", "missing key 'atol'"});
+  ExpectInvalid([&] { LoadScenario(file); }, {file.string(), "integrator", "missing key 'atol'"});
   const fs::path rtol = Write("no-rtol.json", Replace(kS1, R"("rtol": 1e-8, )", ""));
-  ExpectInvalid([&] { LoadScenario(rtol); }, {rtol.string(), "solver", "missing key 'rtol'"});
+  ExpectInvalid([&] { LoadScenario(rtol); }, {rtol.string(), "integrator", "missing key 'rtol'"});
+}
+
+// The block's old name, "solver", is still read, as the same settings; both at once is an error.
+TEST_F(ScenarioFileErrors, TheOldSolverBlockIsReadAsTheIntegrator) {
+  const fs::path old = Write("old.json", Replace(kS1, R"("integrator":)", R"("solver":)"));
+  const fs::path now = Write("now.json", std::string(kS1));
+  EXPECT_EQ(LoadScenario(old).integrator.rtol, LoadScenario(now).integrator.rtol);
+  EXPECT_EQ(LoadScenario(old).integrator.atol, 1e-9);
+  const fs::path both =
+      Write("both.json",
+            Replace(kS1, R"("integrator":)", R"("solver": {"rtol": 1e-8, "atol": 1e-9}, "integrator":)"));
+  ExpectInvalid([&] { LoadScenario(both); }, {both.string(), "once, as 'integrator'"});
 }
 
 TEST_F(ScenarioFileErrors, NonPositiveRtol) {
@@ -610,7 +622,7 @@ TEST_F(ScenarioFileErrors, NonPositiveAtol) {
 
 TEST_F(ScenarioFileErrors, MaxRhsCallsMustBeAWholeNumber) {
   const fs::path ok = Write("ok.json", Replace(kS1, R"("atol": 1e-9)", R"("atol": 1e-9, "max_rhs_calls": 100000)"));
-  EXPECT_EQ(LoadScenario(ok).solver.max_rhs_calls, 100000);
+  EXPECT_EQ(LoadScenario(ok).integrator.max_rhs_calls, 100000);
   for (const char* bad : {"2.5", "-1", "1e300"}) {
     SCOPED_TRACE(bad);
     const fs::path file =

@@ -111,7 +111,7 @@ TEST(Objective, FailedSimulationsAreStatusesWithTheFailurePenaltyNeverNan) {
   for (const char* name : {"d2-rmse", "d3-worst-tilt", "j"}) {
     const ObjectiveSpec spec = ResolveObjective(name);
     sim::Scenario s = io::ShippedScenario(spec.scenario);
-    s.solver.max_rhs_calls = 100;  // every run hits the cap
+    s.integrator.max_rhs_calls = 100;  // every run hits the cap
     const opt::Evaluation e = BoundObjective(spec, s).Evaluate(plant, set);
     EXPECT_EQ(e.status, opt::EvalStatus::kSimulationFailed) << name;
     EXPECT_EQ(e.cost, spec.failure_penalty) << name;

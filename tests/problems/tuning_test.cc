@@ -73,7 +73,7 @@ TEST(Objective, PartsRecomputedFromTheStepMetrics) {
 
 TEST(TuningProblem, FailedSimulationIsAFinitePenaltyWithAStatus) {
   auto scenario = io::ShippedScenario("s1-tuning");
-  scenario.solver.max_rhs_calls = 100;  // every run hits the cap
+  scenario.integrator.max_rhs_calls = 100;  // every run hits the cap
   const TuningProblem p(sim::FindController("smc"), io::DefaultPlantParams(), scenario);
   const opt::Vector x = (p.GetBounds().lower + p.GetBounds().upper) / 2;
   const auto e = p.Evaluate(x);

@@ -91,8 +91,8 @@ TEST(Convergence, D2MetricsConvergeWithTheTolerance) {
   const auto set = io::ResolveParameterSet("smc-pso");
   auto scenario = io::ShippedScenario("d2");
   const auto nominal = sim::EvaluateTracking(plant, set, scenario);
-  scenario.solver.rtol = 1e-8;
-  scenario.solver.atol = 1e-9;
+  scenario.integrator.rtol = 1e-8;
+  scenario.integrator.atol = 1e-9;
   const auto tight = sim::EvaluateTracking(plant, set, scenario);
   EXPECT_NEAR(nominal.tracking.rmse, tight.tracking.rmse, 1e-5 * tight.tracking.rmse);
   EXPECT_NEAR(nominal.tracking.iae, tight.tracking.iae, 1e-5 * tight.tracking.iae);

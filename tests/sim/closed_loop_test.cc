@@ -196,7 +196,7 @@ TEST(Sweep, HugeMomentTriggersTerminalEventAndClassifies) {
   const auto set = io::ResolveParameterSet("pid-pso");
   auto scenario = io::ShippedScenario("d3");
   scenario.wind.r_cp = Eigen::Vector3d(0.0, 0.0, 0.05);
-  const auto e = EvaluateSweep(plant, set, scenario, 90.0, 20.0);
+  const auto e = EvaluateSweep(plant, set, scenario, {.azimuth_step_deg = 90.0, .disturbance_scale = 20.0});
   ASSERT_EQ(e.azimuths.size(), 4u);
   for (std::size_t k = 0; k < 4; ++k) {
     EXPECT_EQ(e.sims[k].status, ode::Status::kEvent) << k;
@@ -216,7 +216,7 @@ TEST(Sweep, WithoutAStepTheScenarioStepIsUsed) {
   const auto own = EvaluateSweep(plant, set, scenario);
   ASSERT_EQ(own.azimuths.size(), 3u);
   EXPECT_DOUBLE_EQ(own.azimuths[2].azimuth_deg, 240.0);
-  const auto given = EvaluateSweep(plant, set, scenario, 180.0);
+  const auto given = EvaluateSweep(plant, set, scenario, {.azimuth_step_deg = 180.0});
   EXPECT_EQ(given.azimuths.size(), 2u);
 }
 
@@ -226,7 +226,7 @@ TEST(Sweep, StatedD3IsStableForThePublishedSets) {
   const auto plant = io::DefaultPlantParams();
   const auto scenario = io::ShippedScenario("d3");
   for (const char* name : {"pid-pso", "smc-pso"}) {
-    const auto e = EvaluateSweep(plant, io::ResolveParameterSet(name), scenario, 15.0);
+    const auto e = EvaluateSweep(plant, io::ResolveParameterSet(name), scenario, {.azimuth_step_deg = 15.0});
     EXPECT_EQ(e.summary.coverage_pct, 100.0) << name;
     EXPECT_EQ(e.summary.recovered_coverage_pct, 100.0) << name;
     EXPECT_LT(e.summary.worst_excursion_deg, 45.0) << name;

@@ -145,7 +145,8 @@ TEST(ControllerPlugin, AUserControllerIsEvaluatedLikeTheShippedOnes) {
   EXPECT_EQ(s1.sim.status, ode::Status::kReachedEnd);
   EXPECT_FALSE(s1.synthesis.performed);
   EXPECT_LT(std::fabs(s1.channels[kChZ].sse), 0.1);
-  const SweepEvaluation d3 = EvaluateSweep(io::DefaultPlantParams(), set, io::ShippedScenario("d3"), 90.0);
+  const SweepEvaluation d3 =
+      EvaluateSweep(io::DefaultPlantParams(), set, io::ShippedScenario("d3"), {.azimuth_step_deg = 90.0});
   EXPECT_EQ(d3.azimuths.size(), 4u);
   // The plug-in's own validation runs wherever a set is built or simulated.
   const std::string m = MessageOf([&] {

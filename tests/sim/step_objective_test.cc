@@ -140,7 +140,7 @@ TEST(StepObjective, EqualsTheFullEvaluationWithMotionBeforeTheStep) {
 // A run that ends before the step (here: an RHS cap) leaves the terms undefined on both paths.
 TEST(StepObjective, ARunThatEndsBeforeTheStepIsUndefinedOnBothPaths) {
   Scenario scenario = io::ShippedScenario("s1");
-  scenario.solver.max_rhs_calls = 50;
+  scenario.integrator.max_rhs_calls = 50;
   const ParameterSet set = io::ResolveParameterSet("pid-pso");
   const model::QuadrotorParams plant = io::DefaultPlantParams();
   const StepObjectiveTerms fly = EvaluateStepObjective(plant, set.Of(), set.values, scenario);

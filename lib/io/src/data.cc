@@ -1,23 +1,24 @@
 #include "qtune/io/data.h"
-#include "qtune/json/reader.h"
-
-#include <algorithm>
-#include <mutex>
-#include <cmath>
-#include <cstdlib>
-#include <fstream>
-#include <initializer_list>
-#include <set>
-#include <vector>
-#include <sstream>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <initializer_list>
+#include <mutex>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <vector>
 
 #include "qtune/core/error.h"
-#include "qtune/core/text.h"
 #include "qtune/core/math.h"
+#include "qtune/core/text.h"
+#include "qtune/json/reader.h"
 
 #ifndef QTUNE_DATA_DIR_DEFAULT
 #define QTUNE_DATA_DIR_DEFAULT "data"
@@ -156,7 +157,8 @@ sim::Scenario LoadScenario(const fs::path& file) {
   const json::Json j = json::ReadFile(file);
   const Value r = Root(j, file);
   r.OnlyKeys({"name", "description", "source", "notes", "plant", "metrics", "horizon", "reference",
-              "disturbance", "solver", "sampling", "step_metrics", "tracking_metrics", "sweep"});
+              "disturbance", "integrator", "solver", "sampling", "step_metrics", "tracking_metrics",
+              "sweep"});
   r.DocumentationStrings();
   sim::Scenario s;
   s.name = r.Name("name");
@@ -228,22 +230,31 @@ sim::Scenario LoadScenario(const fs::path& file) {
                                      d.where(), s.wind.t_on, s.horizon));
   }
 
-  const Value solver = r.At("solver");
-  solver.OnlyKeys({"method", "rtol", "atol", "max_step", "initial_step", "output_interval", "max_rhs_calls"});
-  const std::string method = solver.StringOr("method", "dopri5");
+  // The ODE integrator's settings. "solver", the block's name before 0.x, is still read (one word for one
+  // meaning: "solver" is the optimizer's word on the command line and in study specs), with a note on stderr.
+  if (r.Contains("integrator") && r.Contains("solver"))
+    r.Fail("give the integrator's settings once, as 'integrator' ('solver' is its old name)");
+  if (r.Contains("solver") && !r.Contains("integrator"))
+    fmt::print(stderr,
+               "qtune: note: {}: the scenario block 'solver' is now called 'integrator' (read as such)\n",
+               r.where());
+  const Value integrator = r.At(r.Contains("solver") ? "solver" : "integrator");
+  integrator.OnlyKeys(
+      {"method", "rtol", "atol", "max_step", "initial_step", "output_interval", "max_rhs_calls"});
+  const std::string method = integrator.StringOr("method", "dopri5");
   if (method != "dopri5")
-    throw InvalidInput(fmt::format("{}: unknown method '{}' (expected dopri5)", solver.where(),
-                                   Printable(method)));
-  s.solver.rtol = solver.Number("rtol");
-  s.solver.atol = solver.Number("atol");
-  s.solver.max_step = solver.NumberOr("max_step", 0.0);
-  s.solver.initial_step = solver.NumberOr("initial_step", 0.0);
-  s.solver.first_output_interval = solver.NumberOr("output_interval", 0.0);
-  const double max_rhs_calls = solver.NumberOr("max_rhs_calls", 0.0);
+    throw InvalidInput(
+        fmt::format("{}: unknown method '{}' (expected dopri5)", integrator.where(), Printable(method)));
+  s.integrator.rtol = integrator.Number("rtol");
+  s.integrator.atol = integrator.Number("atol");
+  s.integrator.max_step = integrator.NumberOr("max_step", 0.0);
+  s.integrator.initial_step = integrator.NumberOr("initial_step", 0.0);
+  s.integrator.first_output_interval = integrator.NumberOr("output_interval", 0.0);
+  const double max_rhs_calls = integrator.NumberOr("max_rhs_calls", 0.0);
   if (!(max_rhs_calls >= 0.0 && max_rhs_calls <= 1e15 && max_rhs_calls == std::floor(max_rhs_calls)))
-    throw InvalidInput(fmt::format("{}: 'max_rhs_calls' must be a whole number in [0, 1e15], got {}", solver.where(),
-                                   max_rhs_calls));
-  s.solver.max_rhs_calls = static_cast<long>(max_rhs_calls);
+    throw InvalidInput(fmt::format("{}: 'max_rhs_calls' must be a whole number in [0, 1e15], got {}",
+                                   integrator.where(), max_rhs_calls));
+  s.integrator.max_rhs_calls = static_cast<long>(max_rhs_calls);
 
   if (r.Has("sampling")) {
     const Value sampling = r.At("sampling");

@@ -194,9 +194,9 @@ TrackingEvaluation EvaluateTracking(const model::QuadrotorParams& plant, const P
     return std::sqrt(s);
   });
   out.tracking = Tracking(View(tr, gamma), scenario.tracking);
-  if (scenario.solver.first_output_interval > 0.0) {
+  if (scenario.integrator.first_output_interval > 0.0) {
     out.recovery_on_output_grid =
-        TrackingRecoveryOnGrid(View(tr, gamma), scenario.tracking, scenario.solver.first_output_interval);
+        TrackingRecoveryOnGrid(View(tr, gamma), scenario.tracking, scenario.integrator.first_output_interval);
   }
   const auto& tilt = derive(kTilt, tr, [&](std::size_t i) { return TiltDeg(tr, i); });
   const double a = tr.t.front(), b = tr.t.back();
@@ -226,8 +226,8 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
   model::WindWindow wind = scenario_.wind;
   wind.force_B = disturbance_scale * model::AzimuthForce(azimuth_deg * kDegToRad, scenario_.sweep_horizontal_force,
                                                          scenario_.sweep_vertical_force);
-  const SimulationInfo info =
-      law_->Simulate(plant_, wind, scenario_.horizon, scenario_.solver, scenario_.sample_spacing, tr, events);
+  const SimulationInfo info = law_->Simulate(plant_, wind, scenario_.horizon, scenario_.integrator,
+                                             scenario_.sample_spacing, tr, events);
   if (info_out) *info_out = info;
   // A numerical failure of the integrator (non-finite values, step-size underflow, RHS cap) is "invalid":
   // the protocol's metrics are not defined on a run that did not produce a trustworthy response.
@@ -255,11 +255,10 @@ AzimuthMetrics AzimuthSimulator::Run(double azimuth_deg, double disturbance_scal
 }
 
 SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
-                              const Scenario& scenario, std::optional<double> step_arg, double disturbance_scale,
-                              const std::function<void(const AzimuthMetrics&)>& on_azimuth,
-                              Trajectory* workspace) {
+                              const Scenario& scenario, const SweepOptions& options) {
   RequireMetrics(scenario, MetricsKind::kSweep, "sweep");
-  const double azimuth_step_deg = step_arg.value_or(scenario.azimuth_step_deg);
+  const double azimuth_step_deg = options.azimuth_step_deg.value_or(scenario.azimuth_step_deg);
+  const double disturbance_scale = options.disturbance_scale;
   RequireFinite(azimuth_step_deg, "azimuth step");
   const double count_real = 360.0 / azimuth_step_deg;
   const long count = std::lround(count_real);
@@ -275,7 +274,7 @@ SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const Paramet
   out.synthesis = simulator.synthesis();
   if (!simulator.ok()) return out;  // no azimuth can be simulated; the synthesis status says why
   Trajectory own;
-  Trajectory* tr = workspace ? workspace : &own;
+  Trajectory* tr = options.workspace ? options.workspace : &own;
   out.sims.reserve(static_cast<std::size_t>(count));
   out.azimuths.reserve(static_cast<std::size_t>(count));
   for (long k = 0; k < count; ++k) {
@@ -283,7 +282,7 @@ SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const Paramet
     const AzimuthMetrics m = simulator.Run(azimuth_step_deg * double(k), disturbance_scale, tr, &info);
     out.sims.push_back(info);
     out.azimuths.push_back(m);
-    if (on_azimuth) on_azimuth(m);
+    if (options.on_azimuth) options.on_azimuth(m);
   }
   out.summary = Summarize(out.azimuths, azimuth_step_deg, scenario.d3.thresholds);
   return out;

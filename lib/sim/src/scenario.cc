@@ -11,16 +11,18 @@ namespace qtune::sim {
 void Scenario::Validate() const {
   const std::string where = "scenario " + name;
   RequirePositive(horizon, where + ": horizon");
-  solver.Validate();
+  integrator.Validate();
   RequireNonNegative(sample_spacing, where + ": sample_spacing");
   // The output interval sets ode45's first step and the D2 recovery grid: the same bound (a tiny one loops for days).
-  if (solver.first_output_interval > 0.0 && !(horizon / solver.first_output_interval <= kMaxSamples))
-    throw InvalidInput(fmt::format("{}: output_interval {} s gives more than {:g} grid points over the {} s horizon",
-                                   where, solver.first_output_interval, kMaxSamples, horizon));
+  if (integrator.first_output_interval > 0.0 && !(horizon / integrator.first_output_interval <= kMaxSamples))
+    throw InvalidInput(
+        fmt::format("{}: output_interval {} s gives more than {:g} grid points over the {} s horizon", where,
+                    integrator.first_output_interval, kMaxSamples, horizon));
   // The metrics resolve differences far below 1 %; a relative tolerance above 1e-2 (the integrator accepts up
   // to 1) would give numbers that look like results but are not (the paper's Table 4 uses 1e-6 to 1e-8).
-  RequireFormat(solver.rtol <= 1e-2, where + ": solver rtol",
-                "must be at most 1e-2 for the metrics to mean anything (Table 4: 1e-6 to 1e-8), got {}", solver.rtol);
+  RequireFormat(integrator.rtol <= 1e-2, where + ": integrator rtol",
+                "must be at most 1e-2 for the metrics to mean anything (Table 4: 1e-6 to 1e-8), got {}",
+                integrator.rtol);
   // A bound on the samples: 1e7 per run is 1 us over 10 s; past it a typo would exhaust memory.
   if (sample_spacing > 0.0 && !(horizon / sample_spacing <= kMaxSamples))
     throw InvalidInput(fmt::format("{}: sample_spacing {} s gives more than {:g} samples over the {} s horizon", where,

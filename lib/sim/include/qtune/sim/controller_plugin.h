@@ -46,7 +46,7 @@ class CascadeController final : public Controller {
                                                 const Scenario& scenario, Trajectory* trajectory,
                                                 SynthesisInfo* synthesis) const override {
     return OnCascade(plant, values, scenario, synthesis, [&](const auto& loop) {
-      return Simulate(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, trajectory);
+      return Simulate(loop, scenario.horizon, scenario.integrator, scenario.sample_spacing, trajectory);
     });
   }
 
@@ -55,7 +55,8 @@ class CascadeController final : public Controller {
                                                        PlantSampleObserver& observer,
                                                        SynthesisInfo* synthesis) const override {
     return OnCascade(plant, values, scenario, synthesis, [&](const auto& loop) {
-      return SimulatePlantSamples(loop, scenario.horizon, scenario.solver, scenario.sample_spacing, observer);
+      return SimulatePlantSamples(loop, scenario.horizon, scenario.integrator, scenario.sample_spacing,
+                                  observer);
     });
   }
 

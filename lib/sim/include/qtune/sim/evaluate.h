@@ -108,16 +108,26 @@ class AzimuthSimulator {
   bool ok_ = true;
 };
 
-// D3 (scenario.metrics == kSweep). The azimuth grid is k * azimuth_step_deg [deg]; std::nullopt takes the
-// scenario's own step (Scenario::azimuth_step_deg, 15 deg in data/scenarios/d3.json). The step must divide 360.
-// `disturbance_scale` multiplies the force (docs/model.md section 6). `on_azimuth` (optional) is called after each
-// azimuth, for progress. `workspace` (optional): the trajectory each azimuth is recorded into, reused (its
-// capacity kept, so a caller that evaluates many sweeps, as an objective does, does not grow a new one each
-// time); without it the sweep records into one of its own.
+// How EvaluateSweep runs the D3 protocol. The defaults are the paper's: the scenario's own azimuth step and
+// the stated force.
+struct SweepOptions {
+  // The azimuth grid is k * azimuth_step_deg [deg]; nullopt takes the scenario's own step
+  // (Scenario::azimuth_step_deg, 15 deg in data/scenarios/d3.json). It must divide 360 (and be >= 0.1 deg).
+  std::optional<double> azimuth_step_deg;
+  // Multiplies the force (and so the moment r_cp x F; docs/model.md section 6); >= 0.
+  double disturbance_scale = 1.0;
+  // Called after each azimuth, on the calling thread (progress); may be empty.
+  std::function<void(const AzimuthMetrics&)> on_azimuth;
+  // The trajectory each azimuth is recorded into, reused (its capacity kept, so a caller that evaluates many
+  // sweeps, as an objective does, does not grow a new one each time); null: the sweep records into its own.
+  // Not owned.
+  Trajectory* workspace = nullptr;
+};
+
+// D3 (scenario.metrics == kSweep): every azimuth of the grid simulated in order, classified and summarized.
+// Throws qtune::InvalidInput for a scenario of another kind, an azimuth step that does not divide 360 and a
+// negative or non-finite scale; a failed synthesis is a status (SweepEvaluation::synthesis, no azimuths).
 SweepEvaluation EvaluateSweep(const model::QuadrotorParams& plant, const ParameterSet& params,
-                              const Scenario& scenario, std::optional<double> azimuth_step_deg = std::nullopt,
-                              double disturbance_scale = 1.0,
-                              const std::function<void(const AzimuthMetrics&)>& on_azimuth = {},
-                              Trajectory* workspace = nullptr);
+                              const Scenario& scenario, const SweepOptions& options = {});
 
 }  // namespace qtune::sim

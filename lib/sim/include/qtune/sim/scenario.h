@@ -27,7 +27,7 @@ struct Scenario {
   double horizon = 10.0;    // T_f [s]; the simulation runs over [0, T_f] from x(0) = 0
   model::Reference reference;  // full plant only (D3 regulates eta_ref = 0)
   model::WindWindow wind;      // D1/D2: force with r_cp = 0; D3: timing, r_cp and tau_g (force set per azimuth)
-  ode::Options solver;         // Table 4
+  ode::Options integrator;     // the ODE integrator's settings (Table 4): the file's "integrator" block
   double sample_spacing = 1e-3;  // [s] max spacing of metric samples (trajectory.h)
 
   // Step metrics (S1, D1): band of the settling time as a fraction of |dy|.
