@@ -113,11 +113,12 @@ std::unique_ptr<opt::Solver> MakeSolver(std::string_view name) {
   if (first.empty() || (global && global->role == Role::kRefiner))
     throw InvalidInput(fmt::format("optimizer '{}': a pipeline needs a global stage first ({}), then a refiner",
                                    Printable(name), fmt::join(NamesWithRole(Role::kGlobal), ", ")));
+  const OptimizerDescriptor& global_stage = Find(first);  // an unknown first stage is named as such
   const OptimizerDescriptor* refiner = FindOptimizer(second);
   if (!refiner || refiner->role != Role::kRefiner)
     throw InvalidInput(fmt::format("optimizer '{}': the second stage must be a refiner ({})", Printable(name),
                                    fmt::join(NamesWithRole(Role::kRefiner), ", ")));
-  return std::make_unique<Pipeline>(Find(first).make(), refiner->make());
+  return std::make_unique<Pipeline>(global_stage.make(), refiner->make());
 }
 
 std::vector<std::string> SolverNames() {

@@ -82,6 +82,12 @@ TEST(OptimizerRegistry, RolesDecideThePipelineStages) {
     EXPECT_NE(what.find("ipopt"), std::string::npos) << what;
   }
   EXPECT_THROW(MakeSolver("bobyqa+pso"), InvalidInput);  // a refiner first
+  try {
+    MakeSolver("nonesuch+pso");
+    FAIL() << "no exception";
+  } catch (const InvalidInput& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("unknown optimizer 'nonesuch'", 0), 0u) << e.what();
+  }
   // Every shipped refiner is one, every shipped global is not.
   for (const OptimizerDescriptor* o : Optimizers()) {
     const bool refiner = o->role == OptimizerDescriptor::Role::kRefiner;
