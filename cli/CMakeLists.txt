@@ -2,7 +2,6 @@
 add_executable(qtune
   main.cc
   report.cc
-  published.cc
   evaluate_command.cc
   sweep_command.cc
   synth_command.cc

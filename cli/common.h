@@ -1,6 +1,10 @@
 // Pieces shared by the subcommands.
 #pragma once
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <CLI/CLI.hpp>
 #include <charconv>
 #include <filesystem>
 #include <initializer_list>
@@ -10,14 +14,10 @@
 #include <system_error>
 #include <utility>
 
-#include <CLI/CLI.hpp>
-
-#include <fmt/format.h>
-#include <fmt/ranges.h>
-
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/opt/solver.h"
+#include "qtune/problems/catalog.h"
 #include "qtune/problems/tuning.h"
 #include "qtune/sim/controller.h"
 #include "qtune/sim/scenario.h"
@@ -136,8 +136,10 @@ inline sim::ParameterSet ParamsFor(const std::string& controller_name, const std
   return set;
 }
 
-// The problem of optimize/compare: --controller C (its tuning family, for --objective on --scenario) or --problem
-// NAME (a test function, or a study-style "C:objective[@scenario]" name). `controller` is set for tuning families.
+// The problem of optimize/compare: --controller C (its tuning family, for --objective on --scenario) or
+// --problem NAME (a test function, or a study-style "C:objective[@scenario]" name). `controller` is set for
+// tuning families. The library builds the problem (problems::MakeTuningProblem, MakeProblem); this checks the
+// options' combination.
 struct ProblemChoice {
   std::unique_ptr<opt::Problem> problem;
   const sim::Controller* controller = nullptr;
@@ -160,8 +162,7 @@ inline ProblemChoice ProblemFor(std::string_view command, const std::string& con
     throw InvalidInput(fmt::format("qtune {}: --objective and --scenario apply to --controller (a tuning family), "
                                    "not to --problem", command));
   c.problem = problems::MakeProblem(problem);
-  if (const auto* tuning = dynamic_cast<const problems::TuningProblem*>(c.problem.get()))
-    c.controller = &tuning->controller();
+  c.controller = problems::TunedController(*c.problem);
   return c;
 }
 

@@ -5,7 +5,7 @@
 
 #include "commands.h"
 #include "common.h"
-#include "published.h"
+#include "qtune/io/published.h"
 #include "qtune/io/trajectory_csv.h"
 #include "qtune/sim/evaluate.h"
 #include "report.h"
@@ -51,7 +51,7 @@ int RunEvaluate(const EvaluateOptions& o) {
   doc.update(result);
   // The paper's values apply to its own protocol only: the shipped scenario, the Table 2 plant, Table 4 settings.
   const bool paper_protocol = o.plant.empty() && !o.integrator.Any() && IsShippedScenarioName(o.scenario);
-  const auto published = paper_protocol ? PublishedResults(scenario.name, set) : std::nullopt;
+  const auto published = paper_protocol ? io::PublishedResults(scenario.name, set) : std::nullopt;
   // The CSV also carries the wind force of the run and the inputs as fractions of their bounds (for plots).
   if (!o.trajectory.empty())
     io::WriteTrajectoryCsv(trajectory, o.trajectory, o.output_interval, {scenario.wind, plant.InputBounds()});

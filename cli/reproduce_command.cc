@@ -1,29 +1,24 @@
-// qtune reproduce [--out DIR] [--threads T] [--seed S] [--quiet]
-// The whole study on the default configuration: the 8 tuning runs of Table 6 (PID, LQR, H-infinity, SMC x RCGA,
-// PSO; budget-matched per Sec. 2.5.3, one fixed seed), the better optimizer per family, then S1, D1, D2 and the D3
-// sweep with the selected sets and with the published PSO sets, printed beside the paper's values (Tables 6-10),
-// and J of the published sets.
-// With --out: reproduce.json (everything printed), one trace CSV per tuning run, the selected parameter files, and
-// the tuning runs as a study (DIR/study/study.db: qtune study report and export read it).
+// qtune reproduce [--out DIR] [--threads T] [--seed S] [--budget N] [--quiet]
+// The whole study on the default configuration: the 8 tuning runs of Table 6 (PID, LQR, H-infinity, SMC x
+// RCGA, PSO; budget-matched per Sec. 2.5.3, one fixed seed), the better optimizer per family, then S1, D1, D2
+// and the D3 sweep with the selected sets and with the published PSO sets, printed beside the paper's values
+// (Tables 6-10), and J of the published sets. The work is problems::ReproducePaper
+// (qtune/problems/reproduction.h); this prints its tables and writes its files. With --out: reproduce.json
+// (everything printed), one trace CSV per tuning run, the selected parameter files, and the tuning runs as a
+// study (DIR/study/study.db: qtune study report and export read it).
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <algorithm>
-#include <cmath>
 #include <fstream>
-
-#include <unistd.h>
+#include <stdexcept>
 
 #include "commands.h"
 #include "common.h"
-#include "published.h"
 #include "qtune/opt/trace.h"
-#include "qtune/problems/tuning.h"
+#include "qtune/problems/reproduction.h"
 #include "qtune/sim/evaluate.h"
 #include "qtune/solvers/registry.h"
-#include "qtune/study/runner.h"
-#include "qtune/study/store.h"
 #include "report.h"
-#include "study_catalog.h"
 
 namespace qtune::cli {
 namespace {
@@ -34,22 +29,108 @@ struct ReproduceOptions {
   std::string out;
   int threads = 2;
   long seed = 1;
+  std::optional<long> budget;
   bool quiet = false;
 };
 
-json PaperRow(const json& table, const std::string& controller, const std::string& set) {
-  if (!table.is_object()) return json();
-  for (const auto& r : table["rows"]) {
-    if (r.value("controller", "") == controller && r.value("set", "") == set) return r;
-  }
-  return json();
+std::string Pair(const problems::ComparedValue& v) {
+  return fmt::format("{} ({})", Cell(Number(v.qtune), 5), Cell(Number(v.paper), 5));
 }
 
-std::string Pair(const json& ours, const json& paper) { return fmt::format("{} ({})", Cell(ours, 5), Cell(paper, 5)); }
+const problems::ComparedTable& TableOf(const problems::Reproduction& r, std::string_view id) {
+  for (const auto& t : r.tables)
+    if (t.id == id) return t;
+  throw std::logic_error(fmt::format("reproduce: no {}", id));
+}
+
+json ValueJson(const problems::ComparedValue& v) {
+  return {{"column", v.column},
+          {"unit", v.unit},
+          {"qtune", Number(v.qtune)},
+          {"paper", Number(v.paper)},
+          {"deviation", Number(v.deviation)},
+          {"relative_deviation", Number(v.relative_deviation)}};
+}
+
+json TableJson(const problems::ComparedTable& t) {
+  json rows = json::array();
+  for (const auto& r : t.rows) {
+    json values = json::array();
+    for (const auto& v : r.values) values.push_back(ValueJson(v));
+    rows.push_back({{"controller", r.controller}, {"set", r.set}, {"values", values}});
+  }
+  return {{"id", t.id}, {"scenario", t.scenario}, {"title", t.title}, {"note", t.note}, {"rows", rows}};
+}
+
+// The file reproduce.json: per family its runs, selection and responses (qtune evaluate's JSON), and the
+// tables.
+json ReproductionJson(const problems::Reproduction& r) {
+  json families = json::object();
+  for (const problems::ReproducedFamily& f : r.families) {
+    json fam = {{"baseline_j", Number(f.baseline_j)},
+                {"published_pso_j", Number(f.published_pso_j)},
+                {"selected", f.selected}};
+    for (const problems::ReproducedRun& run : f.runs) {
+      json params = json::object();
+      for (std::size_t i = 0; i < run.parameter_names.size(); ++i)
+        params[run.parameter_names[i]] = run.best_x[i];
+      fam[run.optimizer] = {{"best_j", Number(run.best_j)},
+                            {"evaluations", run.evaluations},
+                            {"wall_time_s", run.wall_time_s},
+                            {"parameters", params}};
+    }
+    for (const auto& [prefix, s] :
+         {std::pair{"", &f.selected_responses}, std::pair{"published_", &f.published_responses}}) {
+      fam[std::string(prefix) + "s1"] = ToJson(s->s1);
+      fam[std::string(prefix) + "d1"] = ToJson(s->d1);
+      fam[std::string(prefix) + "d2"] = ToJson(s->d2);
+      fam[std::string(prefix) + "d3"] = ToJson(s->d3)["summary"];
+    }
+    families[f.controller] = fam;
+  }
+  json tables = json::array();
+  for (const auto& t : r.tables) tables.push_back(TableJson(t));
+  json doc = {{"seed", r.seed}, {"threads", r.threads}, {"families", families}, {"tables", tables}};
+  if (r.budget) doc["budget"] = *r.budget;  // only when it is not the paper's
+  return doc;
+}
+
+void WriteTraces(const problems::Reproduction& r, const fs::path& dir) {
+  for (const study::RunRecord& run : r.runs) {
+    opt::CsvTraceSink csv(dir / fmt::format("trace-{}-{}.csv", run.problem, run.optimizer),
+                          run.parameter_names);
+    for (std::size_t i = 0; i < run.trace.size(); ++i) {
+      opt::TraceRow row;
+      row.index = static_cast<long>(i);
+      row.x = Eigen::Map<const Eigen::VectorXd>(run.trace[i].x.data(),
+                                                static_cast<Eigen::Index>(run.trace[i].x.size()));
+      row.evaluation.cost = run.trace[i].cost;
+      row.evaluation.status = opt::ParseEvalStatus(run.trace[i].status);
+      row.best_cost = run.trace[i].best_cost;
+      row.seconds = run.trace[i].seconds;
+      csv.OnEvaluation(row);
+    }
+  }
+}
+
+// Tables 7-10: a row per family and set, the paper's PSO row in parentheses.
+void PrintScenarioTable(const problems::ComparedTable& t, int width, bool metric_headers) {
+  fmt::print("{:<10}", "");
+  for (const auto& v : t.rows.front().values) {
+    const std::string& c = v.column;
+    const std::string header =
+        metric_headers ? "pos " + c.substr(c.find('.') + 1) : c.substr(c.find('.') + 1);
+    fmt::print(" {:>{}}", header, width);
+  }
+  fmt::print("\n");
+  for (const auto& row : t.rows) {
+    fmt::print("{:<10}", row.controller + (row.set == "published" ? " pub" : ""));
+    for (const auto& v : row.values) fmt::print(" {:>{}}", Pair(v), width);
+    fmt::print("\n");
+  }
+}
 
 int RunReproduce(const ReproduceOptions& o) {
-  if (o.threads < 1) throw InvalidInput(fmt::format("--threads: must be >= 1, got {}", o.threads));
-  if (o.seed < 0) throw InvalidInput(fmt::format("--seed: must be >= 0, got {}", o.seed));
   if (!o.out.empty()) {
     std::error_code ec;
     fs::create_directories(o.out, ec);
@@ -57,196 +138,58 @@ int RunReproduce(const ReproduceOptions& o) {
       throw InvalidInput(fmt::format("--out {}: cannot create the output directory ({})", o.out, ec.message()));
     RequireWritableTargets(o.out, {"reproduce.json"});
   }
-  const model::QuadrotorParams plant = io::DefaultPlantParams();
-  const problems::ObjectiveSettings settings = problems::DefaultObjectiveSettings();
-  const sim::Scenario tuning = io::ShippedScenario(settings.scenario);
-  const json table6 = ReadPublishedTable("table6_objective.json");
-  json doc = {{"seed", o.seed}, {"threads", o.threads}};
-  json families = json::object();
-
-  // Table 6: the 8 tuning runs, as a study on the study runner (lib/study): 4 families x {rcga, pso} x one
-  // seed, budget-matched (Sec. 2.5.3). With --out the study is DIR/study (qtune study report/export read it, and
-  // an interrupted reproduce resumes there); without, it lives in a temporary directory.
-  // The paper's configurations, in the registry's (the paper's) order, each with its Sec. 2.5.3 budget.
-  std::vector<std::string> paper_families;
-  json problem_entries = json::array();
-  for (const sim::Controller* c : sim::Controllers()) {
-    if (!c->Info().in_paper) continue;
-    paper_families.push_back(c->Info().name);
-    problem_entries.push_back({{"problem", c->Info().name}, {"budget", c->Info().paper_budget}});
-  }
-  const std::string spec_text =
-      json{{"name", "reproduce"}, {"problems", problem_entries}, {"optimizers", {"rcga", "pso"}},
-           {"seeds", {o.seed}}, {"budget", 600}, {"population", 30}}.dump();
-  const study::PreparedStudy prepared(study::ParseStudySpec(spec_text, "qtune reproduce"), QtuneCatalog());
-  const bool temporary = o.out.empty();
-  const fs::path study_dir =
-      temporary ? fs::temp_directory_path() / fmt::format("qtune-reproduce-{}", ::getpid()) : fs::path(o.out) / "study";
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      if (!dir.empty()) fs::remove_all(dir, ec);
-    }
-  } cleanup{temporary ? study_dir : fs::path()};
-  if (temporary) {
-    std::error_code ec;
-    fs::remove_all(study_dir, ec);  // a leftover of a crashed process that had the same pid
-  }
-  std::vector<study::RunRecord> runs;
-  {
-    auto store = study::StudyStore::OpenForWriting(study_dir, study::LayoutOf(prepared));
-    study::RunStudyOptions options;
-    options.threads = o.threads;
-    options.on_progress = [&](const study::StudyProgress& p) {
-      if (!o.quiet)
-        fmt::print(stderr, "reproduce: {} {} best J {:.6g} ({} of {} runs, elapsed {:.1f} s)\n", p.last->problem,
-                   p.last->optimizer, p.last->best_cost.value_or(std::nan("")), p.finished, p.total, p.elapsed_s);
+  problems::ReproductionOptions options;
+  options.seed = o.seed;
+  options.threads = o.threads;
+  options.budget = o.budget;
+  if (!o.out.empty()) options.study_dir = fs::path(o.out) / "study";
+  options.make_solver = [](std::string_view name) { return solvers::MakeSolver(name); };
+  if (!o.quiet) {
+    options.on_run = [](const study::RunRecord& run, long finished, long total, double elapsed_s) {
+      fmt::print(stderr, "reproduce: {} {} best J {:.6g} ({} of {} runs, elapsed {:.1f} s)\n", run.problem,
+                 run.optimizer, run.best_cost.value_or(std::nan("")), finished, total, elapsed_s);
     };
-    const study::RunStudyResult r = study::RunStudy(prepared, *store, options);
-    if (r.failed) throw InvalidInput(fmt::format("reproduce: {} tuning runs failed (qtune study status {})", r.failed,
-                                                 study_dir.string()));
-    runs = store->LoadRuns(true);
-  }
-  for (const std::string& c : paper_families) {
-    json fam;
-    auto j_of = [&](const std::string& name) {
-      return Number(problems::EvaluateObjective(plant, io::ResolveParameterSet(name), tuning, settings.weights,
-                                                settings.failure_penalty).cost);
+    options.on_family_evaluated = [](std::string_view c) {
+      fmt::print(stderr, "reproduce: {} evaluated on S1, D1, D2, D3\n", c);
     };
-    fam["baseline_j"] = j_of(c + "-baseline");
-    fam["published_pso_j"] = j_of(c + "-pso");
-    double best = std::numeric_limits<double>::infinity();
-    for (const char* optimizer : {"rcga", "pso"}) {
-      const auto it = std::find_if(runs.begin(), runs.end(), [&](const study::RunRecord& r) {
-        return r.problem == c && r.optimizer == optimizer && r.status == "finished";
-      });
-      if (it == runs.end() || !it->best_cost)
-        throw InvalidInput(fmt::format("reproduce: the {} {} run did not finish", c, optimizer));
-      const study::RunRecord& r = *it;
-      if (!o.out.empty()) {
-        opt::CsvTraceSink csv(fs::path(o.out) / fmt::format("trace-{}-{}.csv", c, optimizer), r.parameter_names);
-        for (std::size_t i = 0; i < r.trace.size(); ++i) {
-          opt::TraceRow row;
-          row.index = static_cast<long>(i);
-          row.x = Eigen::Map<const Eigen::VectorXd>(r.trace[i].x.data(), static_cast<Eigen::Index>(r.trace[i].x.size()));
-          row.evaluation.cost = r.trace[i].cost;
-          row.evaluation.status = opt::ParseEvalStatus(r.trace[i].status);
-          row.best_cost = r.trace[i].best_cost;
-          row.seconds = r.trace[i].seconds;
-          csv.OnEvaluation(row);
-        }
-      }
-      json run = {{"best_j", Number(*r.best_cost)}, {"evaluations", r.evaluations}, {"wall_time_s", r.wall_time_s}};
-      json params = json::object();
-      for (std::size_t i = 0; i < r.parameter_names.size(); ++i) params[r.parameter_names[i]] = r.best_x[i];
-      run["parameters"] = params;
-      fam[optimizer] = run;
-      if (*r.best_cost < best) {
-        best = *r.best_cost;
-        fam["selected"] = optimizer;
-        fam["selected_values"] = r.best_x;
-      }
-    }
-    families[c] = fam;
+  }
+  problems::Reproduction r;
+  ValidateAsOptions([&] { r = problems::ReproducePaper(options); },
+                    {{"seed", "--seed"}, {"threads", "--threads"}, {"budget", "--budget"}});
+  if (!o.out.empty()) {
+    WriteTraces(r, o.out);
+    for (const auto& f : r.families)
+      io::SaveParameterSet(f.selected_set, fs::path(o.out) / (f.selected_set.name + ".json"));
   }
 
-  // Tables 7-10 with the selected sets.
-  for (const std::string& c : paper_families) {  // the paper's row order
-    json& fam = families[c];
-    sim::ParameterSet set;
-    set.controller = &sim::FindController(c);
-    set.values = fam["selected_values"].get<std::vector<double>>();
-    set.name = fmt::format("{}-{}-seed{}", c, fam["selected"].get<std::string>(), o.seed);
-    set.source = "qtune reproduce";
-    if (!o.out.empty()) io::SaveParameterSet(set, fs::path(o.out) / (set.name + ".json"));
-    // The selected set and, for comparison, the published PSO set of the same family.
-    const sim::ParameterSet published = io::ResolveParameterSet(c + "-pso");
-    for (const auto& [prefix, s] : {std::pair<std::string, const sim::ParameterSet*>{"", &set},
-                                    std::pair<std::string, const sim::ParameterSet*>{"published_", &published}}) {
-      fam[prefix + "s1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("s1")));
-      fam[prefix + "d1"] = ToJson(sim::EvaluateStep(plant, *s, io::ShippedScenario("d1")));
-      fam[prefix + "d2"] = ToJson(sim::EvaluateTracking(plant, *s, io::ShippedScenario("d2")));
-      fam[prefix + "d3"] = ToJson(
-          sim::EvaluateSweep(plant, *s, io::ShippedScenario("d3"), {.azimuth_step_deg = 15.0}))["summary"];
-    }
-    if (!o.quiet) fmt::print(stderr, "reproduce: {} evaluated on S1, D1, D2, D3\n", c);
-    fam.erase("selected_values");
-  }
-  doc["families"] = families;
-
-  // Print.
-  fmt::print("Table 6: objective J (qtune's runs, seed {}; paper in parentheses)\n", o.seed);
+  fmt::print(
+      "Table 6: objective J (qtune's runs, seed {}{}; paper in parentheses)\n", o.seed,
+      o.budget ? fmt::format(", {} evaluations per run instead of the paper's budgets", *o.budget) : "");
   fmt::print("{:<6} {:>22} {:>22} {:>22} {:>10} {:>18}\n", "", "baseline J", "RCGA (GA) best J", "PSO best J",
              "selected", "published PSO set J");
-  for (const std::string& c : paper_families) {
-      const json& fam = families[c];
-    const json p = [&] {
-      if (table6.is_object())
-        for (const auto& r : table6["rows"]) if (r.value("controller", "") == c) return r;
-      return json();
-    }();
-    fmt::print("{:<6} {:>22} {:>22} {:>22} {:>10} {:>18}\n", c, Pair(fam["baseline_j"], p.value("baseline", json())),
-               Pair(fam["rcga"]["best_j"], p.value("ga", json())), Pair(fam["pso"]["best_j"], p.value("pso", json())),
-               fam["selected"].get<std::string>(), Cell(fam["published_pso_j"], 5));
+  const problems::ComparedTable& t6 = TableOf(r, "table6");
+  for (std::size_t i = 0; i < r.families.size(); ++i) {
+    const auto& v = t6.rows[i].values;  // baseline, rcga, pso, published_pso
+    fmt::print("{:<6} {:>22} {:>22} {:>22} {:>10} {:>18}\n", r.families[i].controller, Pair(v[0]), Pair(v[1]),
+               Pair(v[2]), r.families[i].selected, Cell(Number(v[3].qtune), 5));
   }
-  const json t7 = ReadPublishedTable("table7_s1.json"), t8 = ReadPublishedTable("table8_d1.json"),
-             t9 = ReadPublishedTable("table9_d2.json"), t10 = ReadPublishedTable("table10_d3.json");
-  for (const auto& [label, key, table] :
-       {std::tuple{"Table 7 (S1)", "s1", t7}, std::tuple{"Table 8 (D1)", "d1", t8}}) {
-    fmt::print("\n{}: selected sets and the published PSO sets (pub); the paper's PSO row in parentheses\n{:<10}",
-               label, "");
-    const char* cols[] = {"rise_time", "settling_time", "overshoot_pct", "iae", "itae"};
-    for (const char* k : cols) fmt::print(" {:>20}", std::string("pos ") + k);
-    fmt::print("\n");
-    for (const std::string& c : paper_families) {
-      const json& fam = families[c];
-      const json paper = PaperRow(table, c, "pso");
-      for (const std::string prefix : {"", "published_"}) {
-        fmt::print("{:<10}", c + (prefix.empty() ? "" : " pub"));
-        for (const char* k : cols)
-          fmt::print(" {:>20}",
-                     Pair(fam[prefix + key]["position"][k], paper.is_null() ? json() : paper["position"][k]));
-        fmt::print("\n");
-      }
-    }
+  for (const char* id : {"table7", "table8"}) {
+    const problems::ComparedTable& t = TableOf(r, id);
+    fmt::print("\n{}: selected sets and the published PSO sets (pub); the paper's PSO row in parentheses\n",
+               t.title);
+    PrintScenarioTable(t, 20, true);
   }
-  fmt::print("\nTable 9 (D2): selected sets and the published PSO sets (pub); the paper's PSO row in parentheses\n{:<10}",
-             "");
-  const char* d2cols[] = {"rmse", "mae", "iae", "ise", "recovery_time_output_grid", "effort_normalized"};
-  for (const char* k : d2cols) fmt::print(" {:>22}", k);
-  fmt::print("\n");
-  for (const std::string& c : paper_families) {
-      const json& fam = families[c];
-    const json paper = PaperRow(t9, c, "pso");
-    for (const std::string prefix : {"", "published_"}) {
-      fmt::print("{:<10}", c + (prefix.empty() ? "" : " pub"));
-      for (const char* k : d2cols) {
-        const std::string pk = std::string(k) == "recovery_time_output_grid" ? "recovery_time" : k;
-        fmt::print(" {:>22}", Pair(fam[prefix + "d2"][k], paper.is_null() ? json() : paper[pk]));
-      }
-      fmt::print("\n");
-    }
-  }
-  fmt::print("\nTable 10 (D3): selected and published (pub) sets; paper in parentheses (docs/model.md section 6: not "
-             "reproducible)\n{:<10}", "");
-  const char* d3cols[] = {"coverage_pct", "worst_tilt_deg", "worst_excursion_deg", "max_saturation_pct", "r_max"};
-  for (const char* k : d3cols) fmt::print(" {:>22}", k);
-  fmt::print("\n");
-  for (const std::string& c : paper_families) {
-      const json& fam = families[c];
-    const json paper = PaperRow(t10, c, "pso");
-    for (const std::string prefix : {"", "published_"}) {
-      const json& d3 = fam[prefix + "d3"];
-      fmt::print("{:<10}", c + (prefix.empty() ? "" : " pub"));
-      for (const char* k : d3cols)
-        fmt::print(" {:>22}", Pair(d3.is_null() ? json() : d3[k], paper.is_null() ? json() : paper[k]));
-      fmt::print("\n");
-    }
-  }
+  fmt::print(
+      "\nTable 9 (D2): selected sets and the published PSO sets (pub); the paper's PSO row in parentheses\n");
+  PrintScenarioTable(TableOf(r, "table9"), 22, false);
+  fmt::print(
+      "\nTable 10 (D3): selected and published (pub) sets; paper in parentheses (docs/model.md section 6: "
+      "not "
+      "reproducible)\n");
+  PrintScenarioTable(TableOf(r, "table10"), 22, false);
   if (!o.out.empty()) {
     std::ofstream f(fs::path(o.out) / "reproduce.json");
-    f << doc.dump(2) << "\n";
+    f << ReproductionJson(r).dump(2) << "\n";
     if (!f.flush()) throw InvalidInput(fmt::format("--out {}: writing reproduce.json failed", o.out));
     fmt::print("\nwritten: {}/reproduce.json, the tuning traces and the selected parameter files\n", o.out);
   }
@@ -265,6 +208,11 @@ Run SetupReproduce(CLI::App& app) {
   sub->add_option("--seed", o->seed, "Random seed of every tuning run")
       ->capture_default_str()
       ->check(IntegerIn(0, kMaxSeed));
+  sub->add_option(
+         "--budget", o->budget,
+         "Evaluations per tuning run instead of the paper's (600, 300 for hinf): a quick look, not the "
+         "paper's protocol")
+      ->check(IntegerIn(1, kMaxBudget));
   sub->add_flag("--quiet", o->quiet, "No progress on stderr");
   return [o] { return RunReproduce(*o); };
 }

@@ -12,6 +12,7 @@
 #include "commands.h"
 #include "common.h"
 #include "qtune/json/reader.h"
+#include "qtune/problems/catalog.h"
 #include "qtune/problems/tuning.h"
 #include "qtune/solvers/registry.h"
 #include "qtune/stats/statistics.h"
@@ -21,7 +22,6 @@
 #include "qtune/study/runner.h"
 #include "qtune/study/store.h"
 #include "report.h"
-#include "study_catalog.h"
 
 namespace qtune::cli {
 namespace {
@@ -79,7 +79,8 @@ int RunStudyRun(const StudyOptions& o) {
   // A shipped study (data/studies/, e.g. paper) or a specification file.
   const std::string spec_file = io::ResolveDataFile(o.spec, "studies", "study").path.string();
   const std::string text = qtune::json::ReadInputFile(spec_file, spec_file);
-  const study::Catalog catalog = QtuneCatalog();
+  const study::Catalog catalog =
+      problems::StudyCatalog([](std::string_view name) { return solvers::MakeSolver(name); });
   std::string label;  // the study's name, once the specification is read
   auto progress = [&](const study::StudyProgress& p) {
     if (o.quiet) return;

@@ -1,13 +1,13 @@
 // qtune sweep --controller pid|lqr|hinf|smc --params FILE|NAME [--azimuth-step DEG] [--disturbance-scale S]
 //             [--scenario d3|FILE] [--format table|json] [--quiet]
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <optional>
 
 #include "commands.h"
 #include "common.h"
-#include "published.h"
+#include "qtune/io/published.h"
 #include "qtune/sim/evaluate.h"
 #include "report.h"
 
@@ -72,7 +72,7 @@ int RunSweep(const SweepOptions& o) {
   // The paper's D3 row applies only to its own protocol: 15 degree grid, unscaled disturbance.
   const bool paper_protocol = o.plant.empty() && !o.integrator.Any() && IsShippedScenarioName(o.scenario) &&
                               step == 15.0 && o.disturbance_scale == 1.0 && scenario.name == "d3";
-  const auto published = paper_protocol ? PublishedResults("d3", set) : std::nullopt;
+  const auto published = paper_protocol ? io::PublishedResults("d3", set) : std::nullopt;
   if (format == Format::kJson) {
     if (published) doc["published"] = *published;
     fmt::print("{}\n", doc.dump(2));

@@ -26,7 +26,7 @@ qtune_test_folder(io qtune::io)
 qtune_test_folder(published qtune::io)
 qtune_test_folder(opt qtune::opt)
 qtune_test_folder(stats qtune::stats)
-qtune_test_folder(problems qtune::problems)
+qtune_test_folder(problems qtune::problems qtune::solvers)  # reproduction_test tunes with qtune's optimizers
 if(TARGET qtune_solvers)
   qtune_test_folder(solvers qtune::solvers qtune::problems)
 endif()

@@ -365,7 +365,9 @@ opt::Evaluation BoundObjective::EvaluateBase(const model::QuadrotorParams& plant
       break;
     }
     case sim::MetricsKind::kSweep: {
-      sweep = sim::EvaluateSweep(plant, set, scenario_, {.workspace = scratch});
+      sim::SweepOptions options;
+      options.workspace = scratch;
+      sweep = sim::EvaluateSweep(plant, set, scenario_, options);
       if (sweep->synthesis.performed && !sweep->synthesis.ok) return fail(opt::EvalStatus::kSynthesisFailed);
       double steps = 0.0, rhs = 0.0;
       for (const auto& s : sweep->sims) {

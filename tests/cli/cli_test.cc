@@ -1032,6 +1032,35 @@ TEST_F(Cli, ReproduceRunsTheWholeStudy) {
   EXPECT_TRUE(fs::exists(out / "trace-smc-pso.csv"));
 }
 
+TEST_F(Cli, ReproduceOnAShortBudgetPrintsAndWritesWhatTheLibraryReturns) {
+  // The short form of ReproduceRunsTheWholeStudy (which the sanitized pass leaves out): 30 evaluations per
+  // run.
+  const fs::path out = dir_ / "repro-short";
+  const Result r = Run({"reproduce", "--out", out.string(), "--budget", "30", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");  // --quiet
+  EXPECT_NE(r.out.find("seed 1, 30 evaluations per run instead of the paper's budgets"), std::string::npos)
+      << r.out;
+  std::ifstream in(out / "reproduce.json");
+  const json j = json::parse(in);
+  EXPECT_EQ(j["budget"], 30);
+  ASSERT_EQ(j["tables"].size(), 5u);
+  for (const auto& t : j["tables"])
+    for (const auto& row : t["rows"])
+      for (const auto& v : row["values"])
+        if (!v["deviation"].is_null()) {
+          EXPECT_EQ(v["deviation"].get<double>(), v["qtune"].get<double>() - v["paper"].get<double>());
+        }
+  for (const char* c : {"pid", "lqr", "hinf", "smc"}) {
+    const json& f = j["families"][c];
+    EXPECT_EQ(f["rcga"]["evaluations"], 30) << c;
+    const std::string set = fmt::format("{}-{}-seed1.json", c, f["selected"].get<std::string>());
+    EXPECT_TRUE(fs::exists(out / set)) << set;
+    EXPECT_TRUE(fs::exists(out / fmt::format("trace-{}-pso.csv", c))) << c;
+  }
+  ExpectError(Run({"reproduce", "--budget", "0"}), 2, {"--budget"});
+}
+
 TEST_F(Cli, ControllerDefaultsToTheParameterSetsAndCrs2NeedsNoPrefix) {
   // --controller was required even where --params names a set of a known controller.
   const Result e = Run({"evaluate", "--params", "pid-pso", "--scenario", "s1", "--format", "json"});

@@ -12,8 +12,9 @@
 //  - Budgets: Sec. 2.5.3 (600 evaluations, 300 for H-infinity), populations: the documented default 30.
 //  - Export layouts: the headers documented in export.cc and IOHexperimenter's analyzer format.
 // Tests named "...Bug..." exercise defects found while writing these tests; they fail until lib/study is fixed.
-#include <gtest/gtest.h>
+#include "qtune/study/study.h"
 
+#include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -28,6 +29,7 @@
 #include <limits>
 #include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -37,19 +39,17 @@
 #include <string_view>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "qtune/sim/shipped_controllers.h"
 #include "qtune/core/error.h"
 #include "qtune/opt/problem.h"
 #include "qtune/opt/solver.h"
+#include "qtune/problems/catalog.h"
 #include "qtune/problems/tuning.h"
+#include "qtune/sim/shipped_controllers.h"
 #include "qtune/solvers/registry.h"
 #include "qtune/study/export.h"
 #include "qtune/study/report.h"
 #include "qtune/study/runner.h"
 #include "qtune/study/store.h"
-#include "qtune/study/study.h"
 
 namespace qtune::study {
 namespace {
@@ -118,8 +118,8 @@ class CustomProblem : public opt::Problem {
   Mode mode_;
 };
 
-// The catalog of cli/study_catalog.h (qtune's problems and optimizers, Sec. 2.5.3 budgets), plus the two custom
-// problems above.
+// The catalog of problems::StudyCatalog (qtune's problems and optimizers, Sec. 2.5.3 budgets), plus the two
+// custom problems above.
 Catalog TestCatalog(bool with_default_budget = true) {
   Catalog c;
   c.make_problem = [](std::string_view name) -> std::unique_ptr<opt::Problem> {
@@ -129,10 +129,7 @@ Catalog TestCatalog(bool with_default_budget = true) {
   };
   c.make_solver = [](std::string_view name) { return solvers::MakeSolver(name); };
   if (with_default_budget) {
-    c.default_budget = [](std::string_view name) -> long {
-      const sim::Controller* controller = sim::LookupController(name.substr(0, name.find(':')));
-      return controller ? controller->Info().paper_budget : 600;
-    };
+    c.default_budget = [](std::string_view name) { return problems::DefaultBudget(name); };
   }
   return c;
 }

@@ -113,11 +113,11 @@ class AzimuthSimulator {
 struct SweepOptions {
   // The azimuth grid is k * azimuth_step_deg [deg]; nullopt takes the scenario's own step
   // (Scenario::azimuth_step_deg, 15 deg in data/scenarios/d3.json). It must divide 360 (and be >= 0.1 deg).
-  std::optional<double> azimuth_step_deg;
+  std::optional<double> azimuth_step_deg = std::nullopt;
   // Multiplies the force (and so the moment r_cp x F; docs/model.md section 6); >= 0.
   double disturbance_scale = 1.0;
   // Called after each azimuth, on the calling thread (progress); may be empty.
-  std::function<void(const AzimuthMetrics&)> on_azimuth;
+  std::function<void(const AzimuthMetrics&)> on_azimuth = nullptr;
   // The trajectory each azimuth is recorded into, reused (its capacity kept, so a caller that evaluates many
   // sweeps, as an objective does, does not grow a new one each time); null: the sweep records into its own.
   // Not owned.

@@ -1,21 +1,20 @@
-#include "published.h"
+#include "qtune/io/published.h"
+
+#include <fmt/format.h>
 
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <system_error>
 
-#include <fmt/format.h>
-
 #include "qtune/core/error.h"
 #include "qtune/io/data.h"
 #include "qtune/json/reader.h"
 
-namespace qtune::cli {
+namespace qtune::io {
 namespace {
 
 using nlohmann::json;
-
 
 // The row of `table` for controller/set, or null.
 json FindRow(const json& table, std::string_view controller, std::string_view set) {
@@ -29,14 +28,16 @@ json FindRow(const json& table, std::string_view controller, std::string_view se
 // Every published value is a number, or null for the paper's dash; the only strings are names. A value of
 // another type would silently drop out of the comparison.
 void RequireNumericLeaves(const qtune::json::Value& v, std::string_view key) {
-  static constexpr std::string_view kNames[] = {"controller", "set", "class", "selected", "improvement_relative_to"};
+  static constexpr std::string_view kNames[] = {"controller", "set", "class", "selected",
+                                                "improvement_relative_to"};
   if (v.IsObject()) {
     for (const auto& [k, x] : v.raw().items()) RequireNumericLeaves(v.At(k), k);
   } else if (v.IsArray()) {
     for (std::size_t i = 0; i < v.raw().size(); ++i) RequireNumericLeaves(v.Element(i), key);
   } else if (!(v.raw().is_number() || v.IsNull())) {
     const bool name = std::find(std::begin(kNames), std::end(kNames), key) != std::end(kNames);
-    if (!(name && v.IsString())) v.Fail(fmt::format("must be a number or null, got {}", qtune::json::Echo(v.raw())));
+    if (!(name && v.IsString()))
+      v.Fail(fmt::format("must be a number or null, got {}", qtune::json::Echo(v.raw())));
   }
 }
 
@@ -113,4 +114,4 @@ std::optional<json> PublishedResults(std::string_view scenario, const sim::Param
   return out;
 }
 
-}  // namespace qtune::cli
+}  // namespace qtune::io

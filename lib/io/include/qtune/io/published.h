@@ -1,18 +1,17 @@
-// The paper's published results (data/published/), shaped like qtune's JSON output so they can be compared key
-// by key.
+// The paper's published results (data/published/), shaped like qtune's JSON output so they can be compared
+// key by key.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string_view>
 
-#include <nlohmann/json.hpp>
-
 #include "qtune/sim/shipped_controllers.h"
 
-namespace qtune::cli {
+namespace qtune::io {
 
-// Published values for `scenario` (s1, d1, d2, d3) and a parameter set, or nullopt when the set is not one of the
-// published sets (recognized by its values, not its name) or the paper has no such row.
+// Published values for `scenario` (s1, d1, d2, d3) and a parameter set, or nullopt when the set is not one of
+// the published sets (recognized by its values, not its name) or the paper has no such row.
 std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const sim::ParameterSet& set);
 
 // One table of data/published/ (e.g. "table9_d2.json"): an object whose "rows" is an array of objects with a
@@ -21,4 +20,4 @@ std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const 
 // value").
 nlohmann::json ReadPublishedTable(const char* file);
 
-}  // namespace qtune::cli
+}  // namespace qtune::io
