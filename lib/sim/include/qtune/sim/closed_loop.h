@@ -1,10 +1,38 @@
-// Closed loops: the cascade of Fig. 3 on the 12-state plant (S1, D1, D2), and an inner law alone on the
-// attitude-only plant of D3 (Sec. 2.8.1). Templates over the inner law (qtune/control/inner_laws.h), with
-// fixed-size state, so the right-hand side inlines and allocates nothing.
+// Closed loops: the right-hand sides qtune integrates. A closed loop is the plant, its controllers and the
+// scenario's exogenous signals (reference, wind) in one ODE y' = f(t, y), handed to ode::Integrate by
+// sim::Simulate (qtune/sim/trajectory.h). Two kinds, as in the paper ("Quadrotor controller tuning as
+// black-box optimization"):
+//   - CascadeLoop: the cascade of Fig. 3 on the 12-state Newton-Euler plant (Sec. 2.1; S1, D1, D2): the
+//   filtered
+//     PID position loop (Sec. 2.3, control::OuterLoop) turns the reference into an attitude command and the
+//     collective thrust, the inner law (Sec. 2.4) turns the attitude command into the three moments, and the
+//     plant receives the saturated inputs sat(U) (Sec. 2.1.5);
+//   - AttitudeLoop: an inner law alone on the attitude-only plant of the D3 sweep (Sec. 2.8.1): attitude
+//   command
+//     0, U1 = m g, the disturbance acting only through its moment.
 //
-// Cascade state y = [plant (12) | outer loop (6) | inner law (InnerLaw::kStates)];
-// attitude state y = [eta (3), w_B (3) | inner law]. All controller states start at 0 (Table 4).
-// The objects are immutable after construction and safe to share between threads.
+// State layout (all controller states start at 0, Table 4; InitialState() is the zero vector):
+//   CascadeLoop   y = [plant (12): r_I [m], v_I [m/s], eta = (phi, theta, psi) [rad], w_B [rad/s]
+//                      | outer loop (control::OuterLoop::kStates = 6): the position PID's integrals and
+//                      filter
+//                        states, x, y, z
+//                      | inner law (InnerLaw::kStates, 0 to 6)]
+//   AttitudeLoop  y = [eta (3) [rad], w_B (3) [rad/s] | inner law (InnerLaw::kStates)]
+// Frames: inertial North-East-Down, body forward-starboard-down, ZYX Euler angles (qtune/model/quadrotor.h).
+// Time t is in seconds from the start of the scenario.
+//
+// The wind (model::WindWindow) is a constant body-frame force F_bar [N] applied at r_cp [m] from the centre
+// of mass, switched on and off by the smooth gate of Sec. 2.2.1; its moment is r_cp x F_bar (docs/model.md
+// section 3). A CascadeLoop with an inactive window (S1, D2) skips it, to the bit the same as a zero force.
+//
+// Templates over the inner law (the concepts of qtune/control/inner_laws.h) with fixed-size Eigen state: the
+// right-hand side inlines into one function and allocates nothing. The objects are immutable after
+// construction (they copy what they are given) and safe to share between threads; Evaluate is a pure function
+// of (t, y). Evaluate's LoopOutputs, when given, receives the signals a sample records besides the state (the
+// applied inputs, the attitude command, the reference), for the metrics. Nothing here throws or checks its
+// inputs: the parameter set and the scenario were validated when built (sim::ParameterSet,
+// sim::Scenario::Validate); a non-finite state propagates into dy, and the integrator reports it
+// (ode::Status::kNonFinite).
 #pragma once
 
 #include <Eigen/Core>
@@ -21,13 +49,16 @@
 
 namespace qtune::sim {
 
-// What a sample records besides the state.
+// What a sample records besides the state (Evaluate's optional output).
 struct LoopOutputs {
   Eigen::Vector4d u_applied = Eigen::Vector4d::Zero();  // sat(U)
   Eigen::Vector3d eta_ref = Eigen::Vector3d::Zero();    // inner-loop attitude command [rad]
   model::ReferenceSample ref{Eigen::Vector3d::Zero(), 0.0};
 };
 
+// The cascade of Fig. 3 on the full plant. `plant` (Table 2), `outer` (its gains, Table 3), `inner` (the law
+// with its gains, or synthesized gains for LQR and H-infinity), `reference` (the step of S1/D1 or the helix
+// of D2, Sec. 2.2) and `wind` (D1's gust; inactive for S1 and D2) are copied.
 template <class InnerLaw>
 class CascadeLoop {
  public:
@@ -48,8 +79,10 @@ class CascadeLoop {
     yaw_[1] = YawTrig::Of(step ? reference.yaw_final : reference.helix_yaw);
   }
 
+  // dy = f(t, y): the form ode::Integrate calls. `dy` must not alias `y`.
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
+  // dy = f(t, y), and the recorded signals into *out when out is not null.
   // flatten: everything this calls is inlined into it (outer loop, inner law, saturation, plant). GCC 12 had
   // stopped inlining the outer loop and the inner law once they took the loop's trigonometry, and the calls
   // cost a third of the right-hand side (bench/README.md "part 4"); inlining changes no result (no
@@ -114,7 +147,8 @@ class CascadeLoop {
   YawTrig yaw_[2];
 };
 
-// D3: eta_ref = 0, U1 = m g, the disturbance acts only through its moment r_cp x F_B(t).
+// D3 (Sec. 2.8.1): eta_ref = 0, U1 = m g (sat(U) still applies to the moments), the disturbance acts only
+// through its moment r_cp x F_B(t). `plant`, `inner` and `wind` are copied; the LoopOutputs reference is 0.
 template <class InnerLaw>
 class AttitudeLoop {
  public:
@@ -125,6 +159,7 @@ class AttitudeLoop {
   AttitudeLoop(const model::QuadrotorParams& plant, const InnerLaw& inner, const model::WindWindow& wind)
       : plant_(plant), inner_(inner), wind_(wind), moment_bar_(wind.r_cp.cross(wind.force_B)) {}
 
+  // dy = f(t, y); `dy` must not alias `y`.
   void operator()(double t, const State& y, State& dy) const { Evaluate(t, y, dy, nullptr); }
 
   // flatten: as CascadeLoop::Evaluate.
@@ -158,8 +193,11 @@ class AttitudeLoop {
   Eigen::Vector3d moment_bar_;
 };
 
-// Terminal events of D3 (Sec. 2.8.3): max(|phi|, |theta|) reaching the near-flip angle, or the roll-pitch rate
-// magnitude sqrt(p^2 + q^2) reaching the numerical safety limit.
+// Terminal events of D3 (Sec. 2.8.3): max(|phi|, |theta|) reaching the near-flip angle, or the roll-pitch
+// rate magnitude sqrt(p^2 + q^2) reaching the numerical safety limit. The event functions of ode::Integrate's
+// contract (qtune/ode/dormand_prince.h): g[k] < 0 while safe, a zero crossing upward ends the run. y is an
+// AttitudeLoop state (eta at 0..2, w_B at 3..5). The limits are the scenario's "events" block
+// (Scenario::event_excursion_deg, event_rate_rp; data/scenarios/d3.json: 80 deg and 60 rad/s, Table 5).
 struct AttitudeSafetyEvents {
   static constexpr int kCount = 2;
   double excursion_limit = 80.0 * kDegToRad;  // [rad]
