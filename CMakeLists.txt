@@ -74,6 +74,7 @@ endif()
 # the QTUNE_DATA_DIR environment variable, else this compiled-in default.
 set(QTUNE_DATA_DIR_DEFAULT "${CMAKE_CURRENT_SOURCE_DIR}/data" CACHE PATH "Default data directory")
 
+include(cmake/qtunePlugin.cmake)  # qtune_add_plugin, for the tests' plug-in and the installed package
 add_subdirectory(lib)
 add_subdirectory(problems)
 add_subdirectory(solvers)
@@ -102,7 +103,7 @@ configure_package_config_file(cmake/qtuneConfig.cmake.in ${CMAKE_CURRENT_BINARY_
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/qtuneConfigVersion.cmake
                                  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/qtuneConfigVersion.cmake
-              cmake/qtune_package_data_dir.cc.in
+              cmake/qtune_package_data_dir.cc.in cmake/qtunePlugin.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qtune)
 
 if(QTUNE_BUILD_TESTS)

@@ -1,20 +1,21 @@
 // qtune: quadrotor controller tuning as black-box optimization. Data goes to stdout (tables or JSON), progress
 // and errors to stderr. Exit codes: 0 success, 1 bad input or failure, 2 bad command line.
+#include <fmt/format.h>
+
+#include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 #include <filesystem>
 #include <new>
-#include <system_error>
-#include <string>
-#include <vector>
-
-#include <CLI/CLI.hpp>
-#include <fmt/format.h>
-
 #include <nlohmann/json.hpp>
+#include <string>
+#include <system_error>
+#include <vector>
 
 #include "commands.h"
 #include "qtune/core/error.h"
+#include "qtune/core/plugin.h"
 
 namespace {
 
@@ -31,12 +32,45 @@ std::string OneLine(std::string s) {
   return out;
 }
 
+// The plug-ins to load: QTUNE_PLUGINS's list, then every --plugin PATH / --plugin=PATH of the command line,
+// in order. Read before the command line is parsed, so that what they register is in every --help text and
+// check.
+std::vector<std::string> PluginPaths(int argc, char** argv) {
+  std::vector<std::string> paths;
+  if (const char* env = std::getenv("QTUNE_PLUGINS")) paths = qtune::SplitPluginList(env);
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    if (arg == "--") break;
+    if (arg == "--plugin" && i + 1 < argc)
+      paths.emplace_back(argv[++i]);
+    else if (arg.starts_with("--plugin="))
+      paths.emplace_back(arg.substr(9));
+  }
+  return paths;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  for (const std::string& path : PluginPaths(argc, argv)) {
+    try {
+      qtune::LoadPlugin(path);
+    } catch (const std::exception& e) {
+      fmt::print(stderr, "qtune: error: --plugin {}\n", OneLine(e.what()));
+      return 1;
+    }
+  }
   CLI::App app{"qtune: quadrotor controller tuning as black-box optimization (see README.md)", "qtune"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "qtune 0.1.0");
+  // Loaded above; declared so the parser accepts it anywhere (fallthrough: after the subcommand too).
+  std::vector<std::string> plugin_option;
+  app.add_option(
+         "--plugin", plugin_option,
+         "A plug-in to load (a shared library built with qtune_add_plugin; repeatable; also QTUNE_PLUGINS, "
+         "a ':'-separated list)")
+      ->allow_extra_args(false);
+  app.fallthrough();
   std::vector<std::pair<CLI::App*, qtune::cli::Run>> commands;
   auto add = [&](auto setup) {
     const std::size_t before = app.get_subcommands({}).size();

@@ -20,7 +20,7 @@ function(qtune_module name)
   set_target_properties(qtune_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
 endfunction()
 
-qtune_module(core  DEPS Eigen3::Eigen fmt::fmt)
+qtune_module(core  DEPS Eigen3::Eigen fmt::fmt PRIVATE_DEPS ${CMAKE_DL_LIBS})  # dl: plug-ins (qtune/core/plugin.h)
 qtune_module(ode   DEPS qtune::core)
 qtune_module(model DEPS qtune::core)
 find_package(PkgConfig REQUIRED)

@@ -2,11 +2,15 @@
 add_executable(qtune_test_cli cli_test.cc)
 target_link_libraries(qtune_test_cli PRIVATE GTest::gtest GTest::gtest_main nlohmann_json::nlohmann_json
                       qtune::problems qtune_build_flags)  # problems: the metric names objectives may use
+# The example plug-in (examples/pd_plugin), built here as a user builds it: qtune_add_plugin, no qtune library.
+qtune_add_plugin(qtune_example_pd_plugin ${PROJECT_SOURCE_DIR}/examples/pd_plugin/pd_plugin.cc)
 target_compile_definitions(qtune_test_cli PRIVATE
   QTUNE_EXE="$<TARGET_FILE:qtune>"
+  QTUNE_EXAMPLE_PLUGIN="$<TARGET_FILE:qtune_example_pd_plugin>"
+  QTUNE_EXAMPLE_PLUGIN_DIR="${PROJECT_SOURCE_DIR}/examples/pd_plugin"
   QTUNE_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"
   QTUNE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
-add_dependencies(qtune_test_cli qtune)
+add_dependencies(qtune_test_cli qtune qtune_example_pd_plugin)
 gtest_discover_tests(qtune_test_cli DISCOVERY_TIMEOUT 60
                      PROPERTIES ENVIRONMENT "QTUNE_DATA_DIR=${PROJECT_SOURCE_DIR}/data")
 

@@ -1061,6 +1061,77 @@ TEST_F(Cli, ReproduceOnAShortBudgetPrintsAndWritesWhatTheLibraryReturns) {
   ExpectError(Run({"reproduce", "--budget", "0"}), 2, {"--budget"});
 }
 
+// The example plug-in (examples/pd_plugin, built by qtune_add_plugin against no qtune library) adds a
+// controller, an optimizer and a metric; each is then usable wherever the shipped ones are.
+TEST_F(Cli, APluginAddsAControllerAnOptimizerAndAMetricToEveryCommand) {
+  const std::string plugin = QTUNE_EXAMPLE_PLUGIN;
+  const std::string params = std::string(QTUNE_EXAMPLE_PLUGIN_DIR) + "/pd-example.json";
+  // Without it, the set's controller is unknown.
+  ExpectError(Run({"evaluate", "--params", params, "--scenario", "s1"}), 1, {"unknown controller 'pd'"});
+
+  const Result e =
+      Run({"evaluate", "--plugin", plugin, "--params", params, "--scenario", "s1", "--format", "json"});
+  ASSERT_EQ(e.code, 0) << e.err;
+  const json j = ParseJson(e);
+  EXPECT_EQ(j["controller"], "pd");
+  EXPECT_EQ(j["simulation"]["status"], "reached_end");
+  // The plug-in's metric, against the two reported values it is defined from.
+  EXPECT_DOUBLE_EQ(j["effort_rate"].get<double>(),
+                   j["effort"].get<double>() / j["simulation"]["t_end"].get<double>());
+
+  // An objective on the plug-in's metric (after the subcommand, --plugin=PATH form).
+  const fs::path objective =
+      Write("effort.json", R"({"kind": "weighted_sum", "name": "effort-rate", "scenario": "s1",
+    "terms": [{"metric": "effort_rate", "weight": 2.0}], "failure_penalty": 1e6})");
+  const Result o = Run({"objective", "--params", params, "--objective", objective.string(), "--format",
+                        "json", "--plugin=" + plugin});
+  ASSERT_EQ(o.code, 0) << o.err;
+  EXPECT_DOUBLE_EQ(ParseJson(o)["cost"].get<double>(), 2.0 * j["effort_rate"].get<double>());
+
+  // Listed, and in --help's list of controllers (the plug-in is loaded before the parser is built).
+  const Result list = Run({"--plugin", plugin, "list"});
+  ASSERT_EQ(list.code, 0) << list.err;
+  for (const char* name : {"pid-pd", "random-search", "effort_rate"})
+    EXPECT_NE(list.out.find(name), std::string::npos) << name;
+  const Result help = Run({"--plugin", plugin, "evaluate", "--help"});
+  EXPECT_NE(help.out.find("so3 or pd"), std::string::npos) << help.out;
+
+  // Tuned by the plug-in's optimizer: deterministic whatever the thread count.
+  std::string best[2];
+  for (int threads : {1, 2}) {
+    const Result t =
+        Run({"optimize", "--plugin", plugin, "--controller", "pd", "--optimizer", "random-search", "--budget",
+             "40", "--seed", "5", "--threads", std::to_string(threads), "--quiet", "--format", "json"});
+    ASSERT_EQ(t.code, 0) << t.err;
+    const json r = ParseJson(t);
+    EXPECT_EQ(r["optimizer"], "random-search");
+    EXPECT_EQ(r["evaluations"], 40);
+    ASSERT_TRUE(r["best_cost"].is_number());
+    best[threads - 1] = r["best_cost"].dump();
+  }
+  EXPECT_EQ(best[0], best[1]);
+
+  // The envelope, and a small study, through QTUNE_PLUGINS this time.
+  ::setenv("QTUNE_PLUGINS", (":" + plugin + ":").c_str(), 1);  // empty entries are skipped
+  const Result env = Run({"envelope", "--params", params, "--azimuth-step", "90", "--format", "json"});
+  const fs::path spec = Write("pd-study.json", R"({"name": "pd-study", "problems": ["pd"],
+    "optimizers": ["random-search", "pso"], "seeds": [1, 2], "budget": 60})");
+  const Result study = Run({"study", "run", spec.string(), "--out", (dir_ / "study").string(), "--quiet"});
+  ::unsetenv("QTUNE_PLUGINS");
+  ASSERT_EQ(env.code, 0) << env.err;
+  EXPECT_EQ(ParseJson(env)["azimuths"].size(), 4u);
+  ASSERT_EQ(study.code, 0) << study.err;
+  const Result report = Run({"study", "report", (dir_ / "study").string()});  // reading needs no plug-in
+  ASSERT_EQ(report.code, 0) << report.err;
+  EXPECT_NE(report.out.find("4/4 runs finished"), std::string::npos) << report.out;
+  EXPECT_NE(report.out.find("random-search"), std::string::npos) << report.out;
+
+  // Bad plug-ins: one line each, naming the path.
+  ExpectError(Run({"--plugin", (dir_ / "none.so").string(), "list"}), 1, {"none.so: no such plug-in file"});
+  ExpectError(Run({"--plugin", spec.string(), "list"}), 1, {"pd-study.json: cannot load the plug-in"});
+  ExpectError(Run({"--plugin", plugin, "--plugin", plugin, "list"}), 1, {"already loaded"});
+}
+
 TEST_F(Cli, ControllerDefaultsToTheParameterSetsAndCrs2NeedsNoPrefix) {
   // --controller was required even where --params names a set of a known controller.
   const Result e = Run({"evaluate", "--params", "pid-pso", "--scenario", "s1", "--format", "json"});

@@ -3,7 +3,8 @@
 # be relocatable), then, with the source tree and the build tree hidden (a private mount namespace puts empty
 # tmpfs over both when the system allows it; otherwise the check that every data path lies in the moved prefix
 # stands alone), build examples/custom_study against find_package(qtune), and run it and the installed CLI with no
-# QTUNE_DATA_DIR. Also: find_package(qtune COMPONENTS control) needs only control's dependencies.
+# QTUNE_DATA_DIR; build examples/pd_plugin with qtune_add_plugin and run evaluate, envelope and a study on it from
+# the installed CLI. Also: find_package(qtune COMPONENTS control) needs only control's dependencies.
 set -euo pipefail
 build_dir="$(cd "$1" && pwd)"
 source_dir="$(cd "$2" && pwd)"
@@ -27,6 +28,7 @@ if grep -q "qtune_build_flags" "$prefix/lib/cmake/qtune/"*.cmake; then
   exit 1
 fi
 cp -r "$source_dir/examples/custom_study" "$work/example-src"
+cp -r "$source_dir/examples/pd_plugin" "$work/plugin-src"
 mkdir -p "$work/components-src"
 cat > "$work/components-src/CMakeLists.txt" <<'CMAKE'
 cmake_minimum_required(VERSION 3.20)
@@ -67,6 +69,22 @@ cmake --build "$work/example" -j 2 > "$work/build.log"
 "$work/example/custom_study" > "$work/example.log"
 grep -q "^data directory: $prefix/" "$work/example.log" || {
   echo "install test: the example did not use the moved prefix's data:" >&2; head -3 "$work/example.log" >&2; exit 1; }
+# A plug-in built against the package (qtune_add_plugin), loaded by the installed CLI: evaluate, envelope, a study.
+cmake -S "$work/plugin-src" -B "$work/plugin" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release \
+  -DCMAKE_CXX_FLAGS="$extra_flags" -DCMAKE_MODULE_LINKER_FLAGS="$extra_flags" > "$work/plugin-configure.log"
+cmake --build "$work/plugin" -j 2 > "$work/plugin-build.log"
+plugin="$work/plugin/pd_plugin.so"
+"$prefix/bin/qtune" evaluate --plugin "\$plugin" --params "$work/plugin-src/pd-example.json" --scenario s1 \
+  --format json > "$work/pd-s1.json"
+grep -q '"controller": "pd"' "$work/pd-s1.json" || { echo "install test: the plug-in's controller did not run" >&2; exit 1; }
+grep -q '"effort_rate"' "$work/pd-s1.json" || { echo "install test: the plug-in's metric is not reported" >&2; exit 1; }
+"$prefix/bin/qtune" envelope --plugin "\$plugin" --params "$work/plugin-src/pd-example.json" --azimuth-step 90 \
+  > "$work/pd-envelope.txt"
+echo '{"name": "pd", "problems": ["pd"], "optimizers": ["random-search", "pso"], "seeds": [1, 2], "budget": 30}' \
+  > "$work/pd-study.json"
+QTUNE_PLUGINS="\$plugin" "$prefix/bin/qtune" study run "$work/pd-study.json" --out "$work/pd-study" --quiet
+"$prefix/bin/qtune" study report "$work/pd-study" | grep -q "4/4 runs finished" || {
+  echo "install test: the plug-in's study did not finish" >&2; exit 1; }
 HIDDEN
 
 if unshare -rm true 2> /dev/null; then
