@@ -3,6 +3,7 @@
 // Runs every optimizer on the same problem with the same budget and seed: a side-by-side table (best J,
 // evaluations used, wall time, termination) on stdout, and with --out the convergence data (best J against
 // evaluations, one column per optimizer) as DIR/convergence.csv plus each run's trace as DIR/<optimizer>.csv.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -92,12 +93,20 @@ int RunCompare(const CompareOptions& o) {
     opt::ProgressSink progress(fmt::format("{} on {}", names[i], problem->Name()), options.budget);
     opt::TeeSink sink({&curves[i], csv.get(), o.quiet ? nullptr : &progress});
     const opt::SolveResult r = solvers[i]->Solve(*problem, options, &sink);
-    json best = json::object();
+    json best = json::object(), on_box = json::object(), parts = json::object();
     const auto parameter_names = problem->ParameterNames();
-    for (std::size_t k = 0; k < parameter_names.size() && k < std::size_t(r.best_x.size()); ++k)
-      best[parameter_names[k]] = Number(r.best_x[static_cast<Eigen::Index>(k)]);
+    const opt::Bounds box = problem->GetBounds();
+    for (std::size_t k = 0; k < parameter_names.size() && k < std::size_t(r.best_x.size()); ++k) {
+      const auto e = static_cast<Eigen::Index>(k);
+      best[parameter_names[k]] = Number(r.best_x[e]);
+      if (const std::string_view hit = BoundHit(r.best_x[e], box.lower[e], box.upper[e]); !hit.empty())
+        on_box[parameter_names[k]] = std::string(hit);
+    }
+    for (const auto& [k, v] : r.best.metrics) parts[std::string(k)] = Number(v);
     runs.push_back({{"optimizer", names[i]},
                     {"best_parameters", best},
+                    {"best_parameters_on_bounds", on_box},
+                    {"best_metrics", parts},
                     {"best_cost", Number(r.best.cost)},
                     {"best_status", std::string(opt::EvalStatusName(r.best.status))},
                     {"evaluations", r.evaluations},
@@ -124,8 +133,22 @@ int RunCompare(const CompareOptions& o) {
     }
     if (!f.flush()) throw InvalidInput(fmt::format("--out {}: writing convergence.csv failed", o.out));
   }
-  const json doc = {{"problem", problem->Name()}, {"budget", options.budget}, {"seed", options.seed},
-                    {"population", options.population}, {"threads", options.threads}, {"runs", runs}};
+  // For reference, the cost of the controller's shipped sets (baseline and published, Tables 3 and 5) on the
+  // same problem: what the optimizers' results compare against.
+  json reference = json::array();
+  if (kind) {
+    for (const std::string& set_name : kind->Info().shipped_sets) {
+      const sim::ParameterSet set = io::ResolveParameterSet(set_name);
+      const opt::Evaluation e = problem->Evaluate(
+          Eigen::Map<const Eigen::VectorXd>(set.values.data(), Eigen::Index(set.values.size())));
+      reference.push_back({{"set", set_name},
+                           {"cost", Number(e.cost)},
+                           {"status", std::string(opt::EvalStatusName(e.status))}});
+    }
+  }
+  const json doc = {{"problem", problem->Name()},       {"budget", options.budget},   {"seed", options.seed},
+                    {"population", options.population}, {"threads", options.threads}, {"runs", runs},
+                    {"reference_sets", reference}};
   if (format == Format::kJson) {
     fmt::print("{}\n", doc.dump(2));
   } else {
@@ -136,15 +159,45 @@ int RunCompare(const CompareOptions& o) {
                  Cell(r["best_cost"], 8), r["evaluations"].get<long>(), r["wall_time_s"].get<double>(),
                  r["best_status"].get<std::string>(), r["termination"].get<std::string>());
     }
-    // The best parameters, one column per optimizer.
+    if (!reference.empty()) {
+      fmt::print("\nfor reference, the shipped sets on the same problem:");
+      for (const auto& ref : reference)
+        fmt::print("  {} {}{}", ref["set"].get<std::string>(), Cell(ref["cost"], 8),
+                   ref["status"] == "ok" ? "" : " (" + ref["status"].get<std::string>() + ")");
+      fmt::print("\n");
+    }
+    // The parts of each best cost (J's terms, or each weighted term's metric; the simulation's statistics).
+    std::vector<std::string> part_names;
+    for (const auto& r : runs)
+      for (const auto& [k, v] : r["best_metrics"].items())
+        if (std::find(part_names.begin(), part_names.end(), k) == part_names.end()) part_names.push_back(k);
+    if (!part_names.empty()) {
+      fmt::print("\nparts of the best cost\n{:<22}", "part");
+      for (const auto& r : runs) fmt::print(" {:>16}", r["optimizer"].get<std::string>());
+      fmt::print("\n");
+      for (const auto& part : part_names) {
+        fmt::print("{:<22}", part);
+        for (const auto& r : runs) fmt::print(" {:>16}", Cell(r["best_metrics"].value(part, json()), 8));
+        fmt::print("\n");
+      }
+    }
+    // The best parameters, one column per optimizer, in decision-vector order; '*' marks a value on the box.
+    bool any_on_box = false;
     fmt::print("\nbest parameters\n{:<22}", "parameter");
     for (const auto& r : runs) fmt::print(" {:>16}", r["optimizer"].get<std::string>());
     fmt::print("\n");
-    for (const auto& name : problem->ParameterNames()) {
-      fmt::print("{:<22}", name);
-      for (const auto& r : runs) fmt::print(" {:>16}", Cell(r["best_parameters"].value(name, json()), 8));
+    const auto parameter_names = problem->ParameterNames();
+    for (std::size_t k = 0; k < parameter_names.size(); ++k) {
+      const std::string& name = parameter_names[k];
+      fmt::print("{:<22}", fmt::format("{} {}", name, ParameterUnit(*problem, k)));
+      for (const auto& r : runs) {
+        const bool hit = r["best_parameters_on_bounds"].contains(name);
+        any_on_box = any_on_box || hit;
+        fmt::print(" {:>16}", Cell(r["best_parameters"].value(name, json()), 8) + (hit ? "*" : ""));
+      }
       fmt::print("\n");
     }
+    if (any_on_box) fmt::print("* on a bound of the box\n");
     if (!o.out.empty()) fmt::print("\nwritten: {}/convergence.csv and one trace per optimizer\n", o.out);
   }
   return 0;

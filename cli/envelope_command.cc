@@ -2,11 +2,15 @@
 //                [--at-scale S] [--threads N] [--scenario d3|FILE] [--format table|json] [--quiet]
 // The flip-robustness envelope (qtune/sim/envelope.h): the critical disturbance scale s*(alpha) per azimuth,
 // the margin min s*, coverage against scale, and with --at-scale the sectors with measured edges.
+#include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "commands.h"
 #include "common.h"
+#include "qtune/core/math.h"
+#include "qtune/model/disturbance.h"
 #include "qtune/sim/envelope.h"
 #include "report.h"
 
@@ -44,7 +48,25 @@ int RunEnvelope(EnvelopeCliOptions o) {
     };
   const sim::EnvelopeResult r = sim::EvaluateEnvelope(plant, set, scenario, o.envelope);
 
+  // The disturbance at s = 1 (docs/model.md section 3): the force F(a) = [F_h cos a, F_h sin a, F_z] [N] at
+  // r_cp, whose moment r_cp x F(a) [N m] is what acts on the attitude plant; s scales both.
+  const Eigen::Vector3d r_cp = scenario.wind.r_cp;
+  double moment_min = std::numeric_limits<double>::infinity(), moment_max = 0.0;
+  for (const auto& a : r.azimuths) {
+    const double m =
+        r_cp.cross(model::AzimuthForce(a.azimuth_deg * kDegToRad, scenario.sweep_horizontal_force,
+                                       scenario.sweep_vertical_force))
+            .norm();
+    moment_min = std::min(moment_min, m);
+    moment_max = std::max(moment_max, m);
+  }
+  const json disturbance = {{"horizontal_force_N", scenario.sweep_horizontal_force},
+                            {"vertical_force_N", scenario.sweep_vertical_force},
+                            {"r_cp_m", {r_cp[0], r_cp[1], r_cp[2]}},
+                            {"moment_min_N_m", r.azimuths.empty() ? json(nullptr) : Number(moment_min)},
+                            {"moment_max_N_m", r.azimuths.empty() ? json(nullptr) : Number(moment_max)}};
   json doc = {{"controller", std::string(set.controller_name())},
+              {"disturbance_at_unit_scale", disturbance},
               {"parameters", set.name},
               {"scenario", scenario.name},
               {"azimuth_step_deg", o.envelope.azimuth_step_deg},
@@ -69,6 +91,7 @@ int RunEnvelope(EnvelopeCliOptions o) {
   doc["summary"] = {{"margin", Opt(r.margin)},
                     {"margin_azimuth_deg", Opt(r.margin_azimuth_deg)},
                     {"mean_critical_scale", Opt(r.mean_critical_scale)},
+                    {"mean_critical_scale_capped", Opt(r.mean_critical_scale_capped)},
                     {"azimuths_stable_to_scale_max", r.stable_to_max}};
   json coverage = json::array();
   for (const auto& c : r.coverage_vs_scale) coverage.push_back({{"scale", c.scale}, {"coverage_pct", c.coverage_pct}});
@@ -76,7 +99,10 @@ int RunEnvelope(EnvelopeCliOptions o) {
   if (o.at_scale) {
     json sectors = json::array();
     for (const auto& s : r.sectors)
-      sectors.push_back({{"class", std::string(sim::D3ClassName(s.cls))}, {"from_deg", s.from_deg}, {"to_deg", s.to_deg}});
+      sectors.push_back({{"class", std::string(sim::D3ClassName(s.cls))},
+                         {"from_deg", s.from_deg},
+                         {"to_deg", s.to_deg},  // past 360 for a sector through 0
+                         {"wraps_through_zero", s.to_deg > 360.0}});
     doc["at_scale"] = *o.at_scale;
     doc["sectors"] = sectors;
   }
@@ -87,14 +113,31 @@ int RunEnvelope(EnvelopeCliOptions o) {
     fmt::print("flip-robustness envelope of {} ({}), D3 disturbance x s, step {} deg, s <= {}, rel. tol. {}\n",
                set.name, doc["controller"].get<std::string>(), o.envelope.azimuth_step_deg, o.envelope.scale_max,
                o.envelope.rel_tol);
+    fmt::print(
+        "disturbance at s = 1: F = [{0:g} cos a, {0:g} sin a, {1:g}] N at r_cp = [{2:g}, {3:g}, {4:g}] m, "
+        "moment "
+        "|r_cp x F| {5} to {6} N m over the azimuths; s scales both\n",
+        scenario.sweep_horizontal_force, scenario.sweep_vertical_force, r_cp[0], r_cp[1], r_cp[2],
+        Cell(disturbance["moment_min_N_m"], 4), Cell(disturbance["moment_max_N_m"], 4));
     fmt::print("{:>8} {:>12} {:>20} {:>16}  {}\n", "az [deg]", "s*", "class above s*", "tilt below [deg]", "note");
     for (const auto& a : doc["azimuths"])
       fmt::print("{:>8} {:>12} {:>20} {:>16}  {}\n", Cell(a["azimuth_deg"], 5), Cell(a["critical_scale"], 6),
                  a["class_above"].is_null() ? "-" : a["class_above"].get<std::string>(), Cell(a["tilt_below_deg"], 4),
                  a["note"].is_null() ? "" : a["note"].get<std::string>());
-    fmt::print("margin s_min = {} at {} deg; mean s* = {}; {} azimuths stable up to {}\n",
+    fmt::print(
+        "tilt below: the worst tilt acos(cos phi cos theta) at the largest stable scale; the classes judge "
+        "the "
+        "per-axis excursion max(|phi|, |theta|) (safe <= {:g} deg), which never exceeds the tilt\n",
+        scenario.d3.thresholds.safe_excursion_deg);
+    fmt::print("margin s_min = {} at {} deg; mean s* = {} over the {} azimuths with an s*",
                Cell(doc["summary"]["margin"], 6), Cell(doc["summary"]["margin_azimuth_deg"], 5),
-               Cell(doc["summary"]["mean_critical_scale"], 6), r.stable_to_max, o.envelope.scale_max);
+               Cell(doc["summary"]["mean_critical_scale"], 6),
+               r.azimuths.size() - static_cast<std::size_t>(r.stable_to_max));
+    if (r.stable_to_max > 0)
+      fmt::print(" ({} counting the {} azimuths stable up to {} at {})",
+                 Cell(doc["summary"]["mean_critical_scale_capped"], 6), r.stable_to_max, o.envelope.scale_max,
+                 o.envelope.scale_max);
+    fmt::print("; {} azimuths stable up to {}\n", r.stable_to_max, o.envelope.scale_max);
     fmt::print("coverage [%] against scale:");
     for (const auto& c : r.coverage_vs_scale) fmt::print("  {:g}: {:.1f}", c.scale, c.coverage_pct);
     fmt::print("\n");
@@ -102,8 +145,12 @@ int RunEnvelope(EnvelopeCliOptions o) {
       fmt::print("monotonicity violations (a stable scale above an unstable one) at {} azimuths\n", violations.size());
     if (o.at_scale) {
       fmt::print("sectors at scale {}:\n", *o.at_scale);
-      for (const auto& s : r.sectors)
-        fmt::print("  {:<20} {:>9.3f} .. {:>9.3f} deg\n", std::string(sim::D3ClassName(s.cls)), s.from_deg, s.to_deg);
+      for (const auto& s : r.sectors) {
+        // Within [0, 360): a sector through 0 shows its end past the wrap.
+        const bool wraps = s.to_deg > 360.0;
+        fmt::print("  {:<20} {:>9.3f} .. {:>9.3f} deg{}\n", std::string(sim::D3ClassName(s.cls)), s.from_deg,
+                   wraps ? s.to_deg - 360.0 : s.to_deg, wraps ? " (through 0)" : "");
+      }
     }
   }
   if (synthesis_failed) {

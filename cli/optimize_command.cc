@@ -77,27 +77,36 @@ int RunOptimize(const OptimizeOptions& o) {
   const bool has_best = r.evaluations > 0 && r.best_x.size() == problem->Dimension();
 
   json best = json::object();
+  json on_box = json::object();  // the coordinates of the best point that lie on a bound of the box
   const auto names = problem->ParameterNames();
-  for (std::size_t i = 0; i < names.size() && i < std::size_t(r.best_x.size()); ++i)
-    best[names[i]] = Number(r.best_x[static_cast<Eigen::Index>(i)]);
+  const opt::Bounds box = problem->GetBounds();
+  for (std::size_t i = 0; i < names.size() && i < std::size_t(r.best_x.size()); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    best[names[i]] = Number(r.best_x[k]);
+    if (const std::string_view hit = BoundHit(r.best_x[k], box.lower[k], box.upper[k]); !hit.empty())
+      on_box[names[i]] = std::string(hit);
+  }
   json metrics = json::object();
   for (const auto& [k, v] : r.best.metrics) metrics[std::string(k)] = Number(v);
-  json doc = {{"problem", problem->Name()},
-              {"optimizer", r.solver},
-              {"budget", options.budget},
-              {"seed", options.seed},
-              {"threads", options.threads},
-              {"evaluations", r.evaluations},
-              {"evaluations_pruned", r.evaluations_pruned},
-              {"rhs_calls", Number(r.rhs_calls)},
-              {"iterations", r.iterations},
-              {"termination", std::string(opt::TerminationName(r.termination))},
-              {"message", r.message},
-              {"wall_time_s", Number(r.wall_time_s)},
-              {"best_cost", has_best ? Number(r.best.cost) : json(nullptr)},
-              {"best_status", has_best ? json(std::string(opt::EvalStatusName(r.best.status))) : json(nullptr)},
-              {"best_parameters", best},
-              {"best_metrics", metrics}};
+  json doc = {
+      {"problem", problem->Name()},
+      {"optimizer", r.solver},
+      {"budget", options.budget},
+      {"seed", options.seed},
+      {"threads", options.threads},
+      {"population", options.population},
+      {"evaluations", r.evaluations},
+      {"evaluations_pruned", r.evaluations_pruned},
+      {"rhs_calls", Number(r.rhs_calls)},
+      {"iterations", r.iterations},
+      {"termination", std::string(opt::TerminationName(r.termination))},
+      {"message", r.message},
+      {"wall_time_s", Number(r.wall_time_s)},
+      {"best_cost", has_best ? Number(r.best.cost) : json(nullptr)},
+      {"best_status", has_best ? json(std::string(opt::EvalStatusName(r.best.status))) : json(nullptr)},
+      {"best_parameters", best},
+      {"best_parameters_on_bounds", on_box},
+      {"best_metrics", metrics}};
   if (!o.out.empty()) {
     WriteText(fs::path(o.out) / "summary.json", doc.dump(2) + "\n");
     if (kind && has_best) {
@@ -117,7 +126,15 @@ int RunOptimize(const OptimizeOptions& o) {
                problem->Name(), Cell(doc["best_cost"], 8), has_best ? doc["best_status"].get<std::string>() : "none",
                r.evaluations,
                options.budget, r.iterations, r.wall_time_s, doc["termination"].get<std::string>());
-    for (const auto& [k, v] : best.items()) fmt::print("  {:<10} {:>14}\n", k, Cell(v, 8));
+    // In the problem's decision-vector order (compare's), with units; a coordinate on the box is flagged.
+    for (std::size_t i = 0; i < names.size() && i < std::size_t(r.best_x.size()); ++i) {
+      const std::string flag =
+          on_box.contains(names[i]) ? "on the " + on_box[names[i]].get<std::string>() + " bound" : "";
+      std::string line = fmt::format("  {:<10} {:>14} {:<10} {}", names[i], Cell(best[names[i]], 8),
+                                     ParameterUnit(*problem, i), flag);
+      line.erase(line.find_last_not_of(' ') + 1);
+      fmt::print("{}\n", line);
+    }
     if (!o.out.empty())
       fmt::print("written: {}/trace.csv, summary.json{}\n", o.out, kind && has_best ? ", best-params.json" : "");
   }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "qtune/problems/catalog.h"
 #include "qtune/sim/metric_table.h"
 
 namespace qtune::cli {
@@ -92,6 +93,20 @@ json ToJson(const sim::SweepEvaluation& e) {
   out["azimuths"] = azimuths;
   if (e.synthesis.performed) out["synthesis"] = ToJson(e.synthesis);
   return out;
+}
+
+std::string_view BoundHit(double x, double lower, double upper) {
+  const double tol = 1e-9 * (upper - lower);
+  if (x <= lower + tol) return "lower";
+  if (x >= upper - tol) return "upper";
+  return "";
+}
+
+std::string ParameterUnit(const opt::Problem& problem, std::size_t i) {
+  const sim::Controller* controller = problems::TunedController(problem);
+  if (controller == nullptr || i >= controller->Info().parameters.size()) return "";
+  const std::string& unit = controller->Info().parameters[i].unit;
+  return unit.empty() ? "" : "[" + unit + "]";
 }
 
 std::string Cell(const json& v, int precision) {

@@ -2,11 +2,12 @@
 #pragma once
 
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
-#include <nlohmann/json.hpp>
-
+#include "qtune/opt/problem.h"
 #include "qtune/sim/evaluate.h"
 
 namespace qtune::cli {
@@ -26,6 +27,13 @@ json ToJson(const sim::SweepEvaluation& e);
 
 // "%.4g"-style cell for a JSON number or null ("-").
 std::string Cell(const json& v, int precision = 5);
+
+// Where a best point's coordinate sits in its box: "lower" or "upper" when it is on that bound (to 1e-9 of
+// the box's width: an optimizer that clamps lands there exactly), "" inside. A best set on the box says the
+// box, not the optimizer, may be what limits it.
+std::string_view BoundHit(double x, double lower, double upper);
+// The unit of a tuning problem's parameter i in brackets ("[1/s^2]"), "" without one (a test function).
+std::string ParameterUnit(const opt::Problem& problem, std::size_t i);
 
 // Prints "key  qtune  paper  deviation" rows for every numeric leaf of `paper` that `ours` also has (by key
 // path), to `out`.

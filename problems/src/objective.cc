@@ -123,8 +123,12 @@ void ObjectiveSpec::Validate() const {
     return;
   }
   Require(!terms.empty() || !penalties.empty(), fmt::format("objective {}", name), "needs a term or a penalty");
-  RequireFormat(terms.size() + penalties.size() <= 12, fmt::format("objective {}", name),
-                "at most 12 terms and penalties in all, got {}", terms.size() + penalties.size());
+  // Each term's and penalty's metric, the simulation's steps and rhs_calls, H-infinity's gamma and a flip
+  // margin's three values must fit in one evaluation's opt::Metrics (kCapacity 16).
+  const std::size_t max_parts = flip_margin ? 10 : 12;
+  RequireFormat(terms.size() + penalties.size() <= max_parts, fmt::format("objective {}", name),
+                "at most {} terms and penalties in all{}, got {}", max_parts,
+                flip_margin ? " with a flip_margin (12 without)" : "", terms.size() + penalties.size());
   for (const auto& t : terms) {
     RequireNonNegative(t.weight, fmt::format("objective {}: weight of term '{}'", name, t.metric));
     if (t.undefined) RequireFinite(*t.undefined, fmt::format("objective {}: 'undefined' of term '{}'", name, t.metric));

@@ -147,12 +147,13 @@ std::unique_ptr<opt::Problem> MakeProblem(std::string_view name) {
   if (dash != std::string::npos) {
     base = s.substr(0, dash);
     const std::string digits = s.substr(dash + 1);
-    const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(), ::isdigit);
+    const bool numeric = !digits.empty() && std::all_of(digits.begin(), digits.end(),
+                                                        [](char c) { return c >= '0' && c <= '9'; });
     if (!numeric) throw InvalidInput(fmt::format("unknown problem '{}' (expected {}, or "
                                                  "sphere|rosenbrock|rastrigin|ackley[-N])", Printable(name),
                                                  fmt::join(sim::ControllerNames(), ", ")));
     if (digits.size() > 3 || std::stoi(digits) < 1)
-      throw InvalidInput(fmt::format("problem '{}': the dimension N must be in [1, 999]", name));
+      throw InvalidInput(fmt::format("problem '{}': the dimension N must be in [1, 999]", Printable(name)));
     dim = std::stoi(digits);
   }
   TestFunction::Kind kind;

@@ -1170,6 +1170,50 @@ TEST_F(Cli, CompareShowsBestParametersAndTakesAPopulation) {
   EXPECT_NE(table.out.find("best parameters"), std::string::npos) << table.out;
 }
 
+TEST_F(Cli, CompareShowsTheCostsPartsTheShippedSetsAndTheBox) {
+  const Result r = Run({"compare", "--controller", "smc", "--optimizers", "rcga,pso", "--budget", "60",
+                        "--format", "json", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = ParseJson(r);
+  // The shipped sets' J on the same problem, against qtune objective's J of the same sets.
+  ASSERT_EQ(j["reference_sets"].size(), 3u);
+  for (const auto& ref : j["reference_sets"]) {
+    const Result o = Run({"objective", "--params", ref["set"].get<std::string>(), "--format", "json"});
+    ASSERT_EQ(o.code, 0) << o.err;
+    EXPECT_EQ(ref["cost"], ParseJson(o)["cost"]) << ref["set"];
+  }
+  for (const auto& run : j["runs"]) {
+    // J's parts add up to the best J (Sec. 2.5.2: tracking plus the three penalties).
+    const json& m = run["best_metrics"];
+    EXPECT_NEAR(m["tracking"].get<double>() + m["overshoot_penalty"].get<double>() +
+                    m["settling_penalty"].get<double>() + m["rate_penalty"].get<double>(),
+                run["best_cost"].get<double>(), 1e-9 * run["best_cost"].get<double>());
+    // A coordinate is flagged exactly when it lies on its bound (smc's box: docs/controllers.md).
+    for (const auto& [name, side] : run["best_parameters_on_bounds"].items())
+      EXPECT_TRUE(side == "lower" || side == "upper") << name;
+  }
+  const Result t =
+      Run({"compare", "--controller", "smc", "--optimizers", "rcga,pso", "--budget", "60", "--quiet"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  for (const char* part : {"for reference, the shipped sets on the same problem:", "smc-pso 5.01",
+                           "parts of the best cost", "kp_o [1/s^2]", "eps [rad^2/s^2]"})
+    EXPECT_NE(t.out.find(part), std::string::npos) << part << " in\n" << t.out;
+  // optimize: decision-vector order with units (it printed them alphabetically), and the run's population.
+  const Result o =
+      Run({"optimize", "--controller", "smc", "--optimizer", "pso", "--budget", "60", "--quiet"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const std::vector<std::string> lines = Lines(o.out);
+  ASSERT_GE(lines.size(), 7u);
+  const char* order[] = {"kp_o", "ki_o", "kd_o", "beta", "k_smc", "eps"};
+  for (int i = 0; i < 6; ++i)
+    EXPECT_EQ(lines[1 + i].rfind(std::string("  ") + order[i] + " ", 0), 0u) << lines[1 + i];
+  EXPECT_NE(lines[5].find("[1/s^2]"), std::string::npos) << lines[5];
+  const Result oj = Run({"optimize", "--controller", "smc", "--optimizer", "pso", "--budget", "60",
+                         "--population", "12", "--quiet", "--format", "json"});
+  ASSERT_EQ(oj.code, 0) << oj.err;
+  EXPECT_EQ(ParseJson(oj)["population"], 12);
+}
+
 TEST_F(Cli, TrajectoryOnAnOutputGridAndEmptyNumbersRejected) {
   const fs::path file = dir_ / "d2.csv";
   const Result r = Run({"evaluate", "--params", "smc-pso", "--scenario", "d2", "--trajectory", file.string(),
@@ -1258,6 +1302,72 @@ TEST_F(Cli, EnvelopeJsonAndBadInput) {
     ExpectError(Run({"envelope", "--params", "pid-pso", flag, value}), 1, {flag});
   }
   ExpectError(Run({"envelope", "--params", "pid-pso", "--scale-max", ""}), 2, {"empty value"});
+}
+
+TEST_F(Cli, EnvelopeStatesItsDisturbanceBothMeansAndSectorsWithinTheCircle) {
+  // A low cap (2) so that some azimuths are stable to it; 30 degree steps and sectors at scale 5.
+  const Result r = Run({"envelope", "--params", "smc-pso", "--azimuth-step", "30", "--rel-tol", "0.01",
+                        "--scale-max", "6", "--at-scale", "5", "--format", "json", "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = ParseJson(r);
+  // The disturbance at s = 1: |r_cp x F(a)| with F(a) = [F_h cos a, F_h sin a, F_z], here in closed form from
+  // D3's numbers (docs/model.md section 3: F_h = 8 N, F_z = -1 N, r_cp = [0.08, 0.08, 0.05] m).
+  const json& d = j["disturbance_at_unit_scale"];
+  EXPECT_EQ(d["horizontal_force_N"], 8.0);
+  EXPECT_EQ(d["vertical_force_N"], -1.0);
+  double lo = 1e9, hi = 0.0;
+  for (int k = 0; k < 12; ++k) {
+    const double a = k * 30.0 * M_PI / 180.0, fx = 8.0 * std::cos(a), fy = 8.0 * std::sin(a), fz = -1.0;
+    const double mx = 0.08 * fz - 0.05 * fy, my = 0.05 * fx - 0.08 * fz, mz = 0.08 * fy - 0.08 * fx;
+    lo = std::min(lo, std::sqrt(mx * mx + my * my + mz * mz));
+    hi = std::max(hi, std::sqrt(mx * mx + my * my + mz * mz));
+  }
+  EXPECT_NEAR(d["moment_min_N_m"].get<double>(), lo, 1e-12);
+  EXPECT_NEAR(d["moment_max_N_m"].get<double>(), hi, 1e-12);
+  // Both means from the azimuths themselves: over those with an s*, and over all with the stable ones at the
+  // cap.
+  double sum = 0.0;
+  int with = 0, stable = 0;
+  for (const auto& a : j["azimuths"]) {
+    if (a["critical_scale"].is_null()) {
+      ++stable;
+    } else {
+      sum += a["critical_scale"].get<double>();
+      ++with;
+    }
+  }
+  ASSERT_GT(stable, 0);
+  ASSERT_GT(with, 0);
+  EXPECT_EQ(j["summary"]["azimuths_stable_to_scale_max"], stable);
+  EXPECT_DOUBLE_EQ(j["summary"]["mean_critical_scale"].get<double>(), sum / with);
+  EXPECT_DOUBLE_EQ(j["summary"]["mean_critical_scale_capped"].get<double>(), (sum + 6.0 * stable) / 12.0);
+  bool wrapped = false;
+  for (const auto& sec : j["sectors"]) {
+    EXPECT_EQ(sec["wraps_through_zero"].get<bool>(), sec["to_deg"].get<double>() > 360.0);
+    wrapped = wrapped || sec["wraps_through_zero"].get<bool>();
+  }
+  // The table: the disturbance line, the means, and every sector edge within [0, 360].
+  const Result t = Run({"envelope", "--params", "smc-pso", "--azimuth-step", "30", "--rel-tol", "0.01",
+                        "--scale-max", "6", "--at-scale", "5", "--quiet"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("disturbance at s = 1: F = [8 cos a, 8 sin a, -1] N at r_cp = [0.08, 0.08, 0.05] m"),
+            std::string::npos)
+      << t.out;
+  EXPECT_NE(t.out.find(fmt::format("counting the {} azimuths stable up to 6 at 6", stable)),
+            std::string::npos)
+      << t.out;
+  const auto sectors_at = t.out.find("sectors at scale 5:");
+  ASSERT_NE(sectors_at, std::string::npos);
+  for (const std::string& line : Lines(t.out.substr(sectors_at))) {
+    const auto dots = line.find(" .. ");
+    if (dots == std::string::npos) continue;
+    const double to = std::stod(line.substr(dots + 4));
+    EXPECT_GE(to, 0.0) << line;
+    EXPECT_LE(to, 360.0) << line;
+    if (line.find("(through 0)") != std::string::npos) {
+      EXPECT_TRUE(wrapped) << line;
+    }
+  }
 }
 
 }  // namespace

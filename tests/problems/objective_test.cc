@@ -201,6 +201,33 @@ TEST(Objective, EchoesOfTheInputAreOneLineAndCut) {
   EXPECT_EQ(m.find('\n'), std::string::npos);
 }
 
+TEST(Objective, AFlipMarginLeavesRoomForEveryMetricItReports) {
+  // Each term's metric, steps, rhs_calls, H-infinity's gamma and the margin's three values share one
+  // evaluation's 16 metric slots: 10 distinct terms with a flip margin evaluate, 11 are refused when the
+  // objective is checked (they used to pass the check and throw at the first evaluation).
+  const std::vector<std::string> names = MetricNames(sim::MetricsKind::kStep);
+  ASSERT_GE(names.size(), 11u);
+  ObjectiveSpec spec;
+  spec.name = "many";
+  spec.kind = ObjectiveSpec::Kind::kWeightedSum;
+  spec.scenario = "s1";
+  spec.flip_margin = FlipMarginPenalty{};
+  spec.flip_margin->azimuth_step_deg = 120.0;
+  spec.flip_margin->s_target = 1.0;  // below the margin: one simulation per azimuth
+  for (std::size_t i = 0; i < 10; ++i) spec.terms.push_back({names[i], 1e-3, 0.0});
+  const opt::Evaluation e = BoundObjective(spec, io::ShippedScenario("s1"))
+                                .Evaluate(io::DefaultPlantParams(), io::ResolveParameterSet("hinf-pso"));
+  EXPECT_EQ(e.status, opt::EvalStatus::kOk);
+  EXPECT_TRUE(e.metrics.Contains("gamma"));
+  EXPECT_TRUE(e.metrics.Contains("margin_simulations"));
+  spec.terms.push_back({names[10], 1e-3, 0.0});
+  EXPECT_NE(
+      MessageOf([&] { spec.Validate(); }).find("at most 10 terms and penalties in all with a flip_margin"),
+      std::string::npos);
+  spec.flip_margin.reset();
+  EXPECT_NO_THROW(spec.Validate());  // 11 without one
+}
+
 TEST(Objective, TheFlipMarginPenaltyIsTheEnvelopesShortfall) {
   const auto plant = io::DefaultPlantParams();
   ObjectiveSpec robust = ResolveObjective("j-robust");

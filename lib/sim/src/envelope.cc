@@ -218,6 +218,8 @@ EnvelopeResult EvaluateEnvelope(const model::QuadrotorParams& plant, const sim::
     }
   }
   if (with) out.mean_critical_scale = sum / with;
+  // Every azimuth, those stable to the cap counted at the cap: a lower bound of the mean over the circle.
+  if (n > 0) out.mean_critical_scale_capped = (sum + out.stable_to_max * options.scale_max) / n;
   std::vector<double> grid;
   for (double decade = 1.0; decade <= options.scale_max; decade *= 10.0)
     for (const double m : {1.0, 2.0, 5.0})

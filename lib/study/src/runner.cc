@@ -50,6 +50,8 @@ std::optional<double> EstimateRemaining(double elapsed_s, long evaluations_done,
 
 RunStudyResult RunStudy(const PreparedStudy& study, StudyStore& store, const RunStudyOptions& options) {
   Require(options.threads >= 1, "threads", "must be >= 1");
+  Require(options.shard.count >= 1 && options.shard.index >= 0 && options.shard.index < options.shard.count,
+          "shard", "needs 0 <= index < count");
   const std::vector<RunKey> pending = PendingRuns(study, store, options.shard);
   internal::RecordKeeper keeper(store, options, pending, study);
   if (pending.empty()) return keeper.Finish();

@@ -121,7 +121,8 @@ struct ObjectiveSpec {
   std::string scenario = "s1-tuning";  // the shipped scenario it is meant for (the default of --scenario)
   Kind kind = Kind::kJ;
   ObjectiveWeights weights;              // kJ
-  std::vector<MetricTerm> terms;         // kWeightedSum: at least one term or penalty, at most 12 in all
+  std::vector<MetricTerm>
+      terms;  // kWeightedSum: at least one term or penalty, at most 12 in all (10 with a flip margin)
   std::vector<MetricPenalty> penalties;  // kWeightedSum
   double failure_penalty = 1e6;          // cost of a failed candidate, > 0
   std::optional<FlipMarginPenalty> flip_margin;  // either kind
@@ -164,32 +165,31 @@ class BoundObjective {
   // why), and a flip-margin scenario that cannot be resolved or is not a sweep scenario. Reads that scenario's
   // file (io::ResolveScenario) when the spec has a flip margin.
   BoundObjective(ObjectiveSpec spec, sim::Scenario scenario);
-  // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status and
-  // metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls"; with a flip
-  // margin penalty also "flip_margin" (capped at s_target), "margin_penalty" and "margin_simulations").
-  // `scratch` (optional, not owned): a trajectory the evaluation may record into, reused by the caller so that
-  // repeated evaluations stop allocating. J records none; a weighted sum records its step or tracking run, or
-  // each D3 azimuth, into it; a flip-margin search records each of its azimuth runs into it. It is cleared
-  // before each run, and what it holds afterwards is scratch, not a result. Without one, each of those runs
-  // records into a trajectory of the call's own, allocated and freed per evaluation: nothing is kept per
-  // thread. One scratch serves one evaluation at a time (a worker's workspace: qtune/problems/tuning.h).
-  // prune_above: see opt::Problem::Evaluate. Objectives of kind j (with or without a flip-margin penalty) stop a
-  // run once a lower bound of J exceeds it (status kPruned, the bound as cost); weighted sums ignore it. A flip
-  // margin penalty, of either kind, stops its search once J (or the sum) plus the penalty of the margin found so
-  // far (an upper bound of the final margin) exceeds it: kPruned with that lower bound of the cost.
-  // J prunes only when prune_above <= failure_penalty: a run that would have failed costs that penalty, and the
-  // stop is exact only if the penalty cannot beat the threshold either. A pruned J skips the margin search and
-  // reports the simulation's metrics only ("steps", "rhs_calls", H-infinity's "gamma"). After a margin search,
-  // "rhs_calls" is J's (or the sum's) plus the search's.
-  // Outcomes are statuses with failure_penalty as cost (see the top of this file; a D3 run that flips is a
-  // class, not a failure, but a numerically invalid azimuth fails the candidate). Throws qtune::InvalidInput
-  // only for misuse, e.g. a set without a controller or values its controller's Validate rejects. The box is
-  // not checked here: it is the tuning problem's (TuningProblem); this evaluates any parameter set.
-  // A weighted sum reports each term's or penalty's metric under its own name while fewer than 14 metrics are
-  // held (names longer than opt::Metrics::kMaxNameLength are left out); the cost counts every term regardless.
-  // Known limit: a flip margin adds three metrics, so a weighted sum that already holds 14 (12 distinct metric
-  // names plus "steps" and "rhs_calls", or 11 plus H-infinity's "gamma") overflows opt::Metrics and throws
-  // InvalidInput here, although Validate accepted it.
+  // The cost of one parameter set (any controller), as a tuning problem's Evaluate reports it: cost, status
+  // and metrics (J's parts, or each term's metric value, and the simulation's "steps" and "rhs_calls"; with a
+  // flip margin penalty also "flip_margin" (capped at s_target), "margin_penalty" and "margin_simulations").
+  // `scratch` (optional, not owned): a trajectory the evaluation may record into, reused by the caller so
+  // that repeated evaluations stop allocating. J records none; a weighted sum records its step or tracking
+  // run, or each D3 azimuth, into it; a flip-margin search records each of its azimuth runs into it. It is
+  // cleared before each run, and what it holds afterwards is scratch, not a result. Without one, each of
+  // those runs records into a trajectory of the call's own, allocated and freed per evaluation: nothing is
+  // kept per thread. One scratch serves one evaluation at a time (a worker's workspace:
+  // qtune/problems/tuning.h). prune_above: see opt::Problem::Evaluate. Objectives of kind j (with or without
+  // a flip-margin penalty) stop a run once a lower bound of J exceeds it (status kPruned, the bound as cost);
+  // weighted sums ignore it. A flip margin penalty, of either kind, stops its search once J (or the sum) plus
+  // the penalty of the margin found so far (an upper bound of the final margin) exceeds it: kPruned with that
+  // lower bound of the cost. J prunes only when prune_above <= failure_penalty: a run that would have failed
+  // costs that penalty, and the stop is exact only if the penalty cannot beat the threshold either. A pruned
+  // J skips the margin search and reports the simulation's metrics only ("steps", "rhs_calls", H-infinity's
+  // "gamma"). After a margin search, "rhs_calls" is J's (or the sum's) plus the search's. Outcomes are
+  // statuses with failure_penalty as cost (see the top of this file; a D3 run that flips is a class, not a
+  // failure, but a numerically invalid azimuth fails the candidate). Throws qtune::InvalidInput only for
+  // misuse, e.g. a set without a controller or values its controller's Validate rejects. The box is not
+  // checked here: it is the tuning problem's (TuningProblem); this evaluates any parameter set. A weighted
+  // sum reports each term's or penalty's metric under its own name while fewer than 14 metrics are held
+  // (names longer than opt::Metrics::kMaxNameLength are left out); the cost counts every term regardless. A
+  // flip margin adds three metrics; ObjectiveSpec::Validate keeps the count within opt::Metrics's 16 (at most
+  // 10 terms and penalties with a flip margin, 12 without).
   opt::Evaluation Evaluate(const model::QuadrotorParams& plant, const sim::ParameterSet& set,
                            sim::Trajectory* scratch = nullptr,
                            double prune_above = std::numeric_limits<double>::infinity()) const;

@@ -60,7 +60,13 @@ struct EnvelopeResult {
   std::vector<AzimuthEnvelope> azimuths;
   std::optional<double> margin;              // min s* (nullopt if every azimuth is stable up to scale_max)
   std::optional<double> margin_azimuth_deg;  // first azimuth of the margin
-  std::optional<double> mean_critical_scale; // over the azimuths with an s*
+  std::optional<double>
+      mean_critical_scale;  // over the azimuths with an s* (those stable to scale_max left out)
+  // Over every azimuth, those stable up to scale_max counted at scale_max: a lower bound of the mean s* over
+  // the circle (their s* is above the cap), where mean_critical_scale is an average over the fragile
+  // directions only. Equal to it when no azimuth is stable to the cap; nullopt only without azimuths (a
+  // failed synthesis).
+  std::optional<double> mean_critical_scale_capped;
   int stable_to_max = 0;                     // azimuths stable up to scale_max
   struct CoveragePoint {
     double scale = 0.0, coverage_pct = 0.0;
