@@ -301,6 +301,29 @@ TEST_F(StudyCli, MpiRanksGiveTheSameTablesAsOneProcessOnASmallStudy) {
   ExpectMpiRanksGiveTheSameTables(Write("small.json", kSmallSpec));
 }
 
+TEST_F(StudyCli, AGrownSpecificationContinuesTheStudyAndAConflictingOneNamesTheField) {
+  const fs::path study = dir_ / "grows";
+  ASSERT_EQ(Qtune({"study", "run", Write("small.json", kSmallSpec), "--out", study.string(), "--quiet"}).code,
+            0);
+  // One more seed and one more optimizer: the 12 runs stay, the 12 new ones run.
+  const fs::path grown =
+      Write("grown.json", R"({"name": "small", "problems": [{"problem": "pid", "budget": 12},
+    "rosenbrock-4"], "optimizers": ["rcga", "pso", "nlopt:sbplx"], "seeds": [1, 2, 3, 4], "budget": 200,
+    "population": 6})");
+  const Result r = Qtune({"study", "run", grown, "--out", study.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("ran 12 runs"), std::string::npos) << r.err;  // only the new ones
+  EXPECT_EQ(CountFinished(study), 24);
+  ASSERT_EQ(Qtune({"study", "run", grown, "--out", (dir_ / "fresh").string(), "--quiet"}).code, 0);
+  EXPECT_EQ(Tables(study), Tables(dir_ / "fresh"));  // the same as the grown study run at once
+  const fs::path conflict = Write("conflict.json", R"({"name": "small", "problems": [{"problem": "pid",
+    "budget": 13}, "rosenbrock-4"], "optimizers": ["rcga", "pso", "nlopt:sbplx"], "seeds": [1, 2, 3, 4],
+    "budget": 200, "population": 6})");
+  ExpectError(Qtune({"study", "run", conflict, "--out", study.string()}),
+              {"does not continue", "problem 'pid': its budget changed from 12 to 13"});
+  EXPECT_EQ(CountFinished(study), 24);
+}
+
 TEST_F(StudyCli, ReportAndExportReadTheStudy) {
   const fs::path spec = kData / "studies" / "smoke.json";
   ASSERT_EQ(Qtune({"study", "run", spec, "--out", (dir_ / "s").string(), "--quiet"}).code, 0);

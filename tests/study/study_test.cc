@@ -860,6 +860,81 @@ TEST(StudyStore, WriteLoadReopenAndErrors) {
   }
 }
 
+TEST(StudyStore, AStudyGrowsByProblemsOptimizersAndSeedsAndKeepsEveryRun) {
+  TempDir tmp;
+  const fs::path dir = tmp / "grows";
+  {
+    const PreparedStudy small = Prepare(kStoreSpec);  // sphere-2 x pso x seeds 1, 2
+    auto store = StudyStore::OpenForWriting(dir, LayoutOf(small));
+    ASSERT_EQ(RunStudy(small, *store, {}).ran, 2);
+  }
+  const std::vector<RunRecord> before = StudyStore::OpenForReading(dir)->LoadRuns(true);
+  // Grown: a problem before the old one, an optimizer, a seed; the old runs move to other run ids.
+  const char* const grown_spec = R"({"name": "store", "problems": ["sphere-3", "sphere-2"],
+                                     "optimizers": ["rcga", "pso"], "seeds": [1, 2, 3], "budget": 30,
+                                     "population": 5})";
+  const PreparedStudy grown = Prepare(grown_spec);
+  {
+    auto store = StudyStore::OpenForWriting(dir, LayoutOf(grown));
+    EXPECT_EQ(store->layout().plan.size(), 12u);
+    ASSERT_EQ(store->FinishedRunIds().size(), 2u);
+    for (const RunRecord& old : before) {
+      // The run of the same problem, optimizer and seed in the grown plan holds the old record.
+      const auto key = std::find_if(grown.runs().begin(), grown.runs().end(), [&](const RunKey& k) {
+        return grown.spec().problems[std::size_t(k.problem)].label == old.problem &&
+               grown.spec().optimizers[std::size_t(k.optimizer)].label == old.optimizer && k.seed == old.seed;
+      });
+      ASSERT_NE(key, grown.runs().end());
+      EXPECT_NE(key->run_id, old.run_id);  // renumbered
+      const std::optional<RunRecord> moved = store->LoadRun(key->run_id, true);
+      ASSERT_TRUE(moved.has_value());
+      RunRecord renumbered = old;
+      renumbered.run_id = key->run_id;
+      EXPECT_TRUE(SameResult(*moved, renumbered));
+      EXPECT_EQ(moved->wall_time_s, old.wall_time_s);  // the stored run itself, not a re-run
+      EXPECT_EQ(moved->trace.size(), old.trace.size());
+    }
+    const RunStudyResult r = RunStudy(grown, *store, {});
+    EXPECT_EQ(r.already_finished, 2);
+    EXPECT_EQ(r.ran, 10);
+  }
+  // The grown study holds what the grown specification run from scratch holds, run by run.
+  {
+    auto fresh = StudyStore::OpenForWriting(tmp / "fresh", LayoutOf(grown));
+    RunStudy(grown, *fresh, {});
+  }
+  ExpectSameRuns(StudyStore::OpenForReading(dir)->LoadRuns(true),
+                 StudyStore::OpenForReading(tmp / "fresh")->LoadRuns(true), "grown vs fresh");
+  // What does not continue it is refused, naming the field that changed, and changes nothing.
+  const struct {
+    const char* spec;
+    std::vector<std::string> parts;
+  } conflicts[] = {
+      {R"({"name": "store", "problems": ["sphere-3", "sphere-2"], "optimizers": ["rcga", "pso"],
+           "seeds": [1, 2, 3], "budget": 40, "population": 5})",
+       {"problem 'sphere-3': its budget changed from 30 to 40"}},
+      {R"({"name": "store", "problems": ["sphere-3", "sphere-2"], "optimizers": ["rcga", "pso"],
+           "seeds": [1, 2, 3], "budget": 30, "population": 6})",
+       {"optimizer 'rcga': its population changed from 5 to 6"}},
+      {R"({"name": "store", "problems": ["sphere-3", "sphere-2"], "optimizers": ["pso"],
+           "seeds": [1, 2, 3], "budget": 30, "population": 5})",
+       {"optimizer 'rcga' is no longer in it"}},
+      {R"({"name": "store", "problems": ["sphere-3", {"problem": "sphere-4", "label": "sphere-2"}],
+           "optimizers": ["rcga", "pso"], "seeds": [1, 2, 3], "budget": 30, "population": 5})",
+       {"problem 'sphere-2': its name changed from 'sphere-2' to 'sphere-4'"}},
+      {R"({"name": "store", "problems": ["sphere-3", "sphere-2"], "optimizers": ["rcga", "pso"],
+           "seeds": [1, 3], "budget": 30, "population": 5})",
+       {"seed 2 is no longer in it"}},
+  };
+  for (const auto& c : conflicts) {
+    const PreparedStudy other = Prepare(c.spec);
+    std::vector<std::string> parts = c.parts;
+    parts.push_back("does not continue");
+    ExpectInvalid([&] { StudyStore::OpenForWriting(dir, LayoutOf(other)); }, parts, c.parts[0]);
+  }
+  EXPECT_EQ(StudyStore::OpenForReading(dir)->FinishedRunIds().size(), 12u);
+}
+
 TEST(StudyStore, OpenErrors) {
   TempDir tmp;
   ExpectInvalid([&] { StudyStore::OpenForReading(tmp / "missing"); }, {"missing", "no such study directory"},
@@ -1021,6 +1096,12 @@ TEST(RunStudy, ThreadsShardsMergeProgressResume) {
     EXPECT_EQ(res2.ran, 0);
     EXPECT_EQ(calls, 0);
     EXPECT_TRUE(PendingRuns(st, *store, Shard{}).empty());
+    // A shard struct built by hand is checked, not divided by.
+    RunStudyOptions bad_shard;
+    bad_shard.shard = Shard{0, 0};
+    EXPECT_THROW(RunStudy(st, *store, bad_shard), InvalidInput);
+    bad_shard.shard = Shard{3, 2};
+    EXPECT_THROW(RunStudy(st, *store, bad_shard), InvalidInput);
   }
   {
     auto store = StudyStore::OpenForWriting(tmp / "t2", layout);

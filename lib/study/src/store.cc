@@ -1,19 +1,20 @@
 #include "qtune/study/store.h"
 
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <sqlite3.h>
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <system_error>
-
-#include <fmt/format.h>
-#include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "qtune/core/error.h"
 #include "text.h"
@@ -242,6 +243,99 @@ auto AsStudyDatabase(const fs::path& file, F&& f) {
 
 }  // namespace
 
+// The problems, optimizers and plan tables of `layout` (into empty tables, inside the caller's transaction).
+void WriteLayoutTables(sqlite3* db, const StudyLayout& layout, const fs::path& db_file) {
+  {
+    Statement p(db, "INSERT INTO problems VALUES(?, ?, ?, ?, ?, ?)", db_file);
+    for (std::size_t i = 0; i < layout.problems.size(); ++i) {
+      const auto& e = layout.problems[i];
+      p.Bind(1, static_cast<long long>(i));
+      p.Bind(2, e.label);
+      p.Bind(3, e.name);
+      p.Bind(4, static_cast<long long>(e.budget));
+      p.Bind(5, static_cast<long long>(e.dimension));
+      p.Bind(6, json(e.parameter_names).dump());
+      p.Run();
+    }
+  }
+  {
+    Statement o(db, "INSERT INTO optimizers VALUES(?, ?, ?, ?)", db_file);
+    for (std::size_t i = 0; i < layout.optimizers.size(); ++i) {
+      const auto& e = layout.optimizers[i];
+      o.Bind(1, static_cast<long long>(i));
+      o.Bind(2, e.label);
+      o.Bind(3, e.name);
+      o.Bind(4, static_cast<long long>(e.population));
+      o.Run();
+    }
+  }
+  {
+    Statement p(db, "INSERT INTO plan VALUES(?, ?, ?, ?, ?, ?)", db_file);
+    for (const RunKey& k : layout.plan) {
+      p.Bind(1, static_cast<long long>(k.run_id));
+      p.Bind(2, layout.problems[static_cast<std::size_t>(k.problem)].label);
+      p.Bind(3, layout.optimizers[static_cast<std::size_t>(k.optimizer)].label);
+      p.Bind(4, static_cast<long long>(k.seed));
+      p.Bind(5, static_cast<long long>(k.budget));
+      p.Bind(6, static_cast<long long>(k.population));
+      p.Run();
+    }
+  }
+}
+
+// Whether `grown` continues `stored`: every stored problem and optimizer is in it under the same label with
+// the same definition, and every stored run is in its plan. Throws qtune::InvalidInput naming the first field
+// that changed; returns the stored run_id -> grown run_id map.
+std::vector<std::pair<long, long>> GrowthOf(const StudyLayout& stored, const StudyLayout& grown,
+                                            const fs::path& dir) {
+  const auto conflict = [&](const std::string& what) {
+    return InvalidInput(
+        fmt::format("{}: holds study '{}' (sha256 {}), which the specification of '{}' does not "
+                    "continue: {} (a study grows by problems, optimizers and seeds; use another "
+                    "--out directory for another study)",
+                    dir.string(), stored.name, stored.spec_sha256.substr(0, 12), grown.name, what));
+  };
+  for (const StudyLayout::Problem& p : stored.problems) {
+    const auto it = std::find_if(grown.problems.begin(), grown.problems.end(),
+                                 [&](const StudyLayout::Problem& q) { return q.label == p.label; });
+    if (it == grown.problems.end()) throw conflict(fmt::format("problem '{}' is no longer in it", p.label));
+    if (it->name != p.name)
+      throw conflict(
+          fmt::format("problem '{}': its name changed from '{}' to '{}'", p.label, p.name, it->name));
+    if (it->budget != p.budget)
+      throw conflict(
+          fmt::format("problem '{}': its budget changed from {} to {}", p.label, p.budget, it->budget));
+    if (it->dimension != p.dimension || it->parameter_names != p.parameter_names)
+      throw conflict(fmt::format("problem '{}': its parameters changed ({} to {})", p.label,
+                                 json(p.parameter_names).dump(), json(it->parameter_names).dump()));
+  }
+  for (const StudyLayout::Optimizer& o : stored.optimizers) {
+    const auto it = std::find_if(grown.optimizers.begin(), grown.optimizers.end(),
+                                 [&](const StudyLayout::Optimizer& q) { return q.label == o.label; });
+    if (it == grown.optimizers.end())
+      throw conflict(fmt::format("optimizer '{}' is no longer in it", o.label));
+    if (it->name != o.name)
+      throw conflict(
+          fmt::format("optimizer '{}': its name changed from '{}' to '{}'", o.label, o.name, it->name));
+    if (it->population != o.population)
+      throw conflict(fmt::format("optimizer '{}': its population changed from {} to {}", o.label,
+                                 o.population, it->population));
+  }
+  std::map<std::tuple<std::string, std::string, std::uint64_t>, long> grown_ids;
+  for (const RunKey& k : grown.plan)
+    grown_ids[{grown.problems[std::size_t(k.problem)].label, grown.optimizers[std::size_t(k.optimizer)].label,
+               k.seed}] = k.run_id;
+  std::vector<std::pair<long, long>> remap;
+  for (const RunKey& k : stored.plan) {
+    const std::string& problem = stored.problems[std::size_t(k.problem)].label;
+    const std::string& optimizer = stored.optimizers[std::size_t(k.optimizer)].label;
+    const auto it = grown_ids.find({problem, optimizer, k.seed});
+    if (it == grown_ids.end()) throw conflict(fmt::format("seed {} is no longer in it", k.seed));
+    remap.emplace_back(k.run_id, it->second);
+  }
+  return remap;
+}
+
 std::unique_ptr<StudyStore> StudyStore::OpenForWriting(const fs::path& dir, const StudyLayout& layout) {
   std::error_code ec;
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
@@ -271,15 +365,54 @@ std::unique_ptr<StudyStore> StudyStore::OpenForWriting(const fs::path& dir, cons
     // A study exists when the database has tables. A file without any is a study that was killed before its
     // schema was committed (an empty file, or one the journal_mode pragma above already wrote a header to):
     // it is made now, as a new one. (Testing the file's size instead took the second case for a study.)
-    Statement tables(s->db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table'", db_file);
-    const bool existed = tables.Step() && tables.Int(0) > 0;
+    const bool existed = [&] {  // the statement finalized before any schema change below
+      Statement tables(s->db_, "SELECT count(*) FROM sqlite_master WHERE type = 'table'", db_file);
+      return tables.Step() && tables.Int(0) > 0;
+    }();
     if (existed) {
       s->layout_ = ReadLayout(s->db_, db_file);
-      if (s->layout_.spec_sha256 != layout.spec_sha256)
-        throw InvalidInput(fmt::format(
-            "{}: holds study '{}' (specification sha256 {}), not '{}' (sha256 {}); use another --out directory",
-            dir.string(), s->layout_.name, s->layout_.spec_sha256.substr(0, 12), layout.name,
-            layout.spec_sha256.substr(0, 12)));
+      if (s->layout_.spec_sha256 != layout.spec_sha256) {
+        // Another specification: a study that grew (more problems, optimizers or seeds) continues with every
+        // run it has; anything else is refused, naming what changed. The tables, the run ids of the runs and
+        // their evaluations (the new plan's numbering) and the specification change in one transaction.
+        const std::vector<std::pair<long, long>> remap = GrowthOf(s->layout_, layout, dir);
+        s->Exec("BEGIN IMMEDIATE");
+        s->Exec("PRAGMA defer_foreign_keys = ON");
+        s->Exec("CREATE TEMP TABLE remap(old INTEGER PRIMARY KEY, new INTEGER NOT NULL)");
+        {
+          Statement r(s->db_, "INSERT INTO remap VALUES(?, ?)", db_file);
+          for (const auto& [from, to] : remap) {
+            r.Bind(1, static_cast<long long>(from));
+            r.Bind(2, static_cast<long long>(to));
+            r.Run();
+          }
+        }
+        // Through negative ids, so that no intermediate id collides with one not yet moved.
+        for (const char* table : {"evaluations", "runs"}) {
+          s->Exec(fmt::format("UPDATE {} SET run_id = -1 - (SELECT new FROM remap WHERE old = {}.run_id)",
+                              table, table)
+                      .c_str());
+          s->Exec(fmt::format("UPDATE {} SET run_id = -1 - run_id", table).c_str());
+        }
+        s->Exec("DROP TABLE remap");
+        s->Exec("DELETE FROM plan");
+        s->Exec("DELETE FROM problems");
+        s->Exec("DELETE FROM optimizers");
+        WriteLayoutTables(s->db_, layout, db_file);
+        {
+          Statement m(s->db_, "UPDATE meta SET value = ? WHERE key = ?", db_file);
+          for (const auto& [k, v] : {std::pair<std::string, std::string>{"name", layout.name},
+                                     {"spec", layout.spec_text},
+                                     {"spec_sha256", layout.spec_sha256}}) {
+            m.Bind(1, v);
+            m.Bind(2, k);
+            m.Run();
+          }
+        }
+        s->Exec("COMMIT");
+        s->layout_ = layout;
+        return 0;
+      }
       if (s->layout_.plan.size() != layout.plan.size())
         throw InvalidInput(fmt::format("{}: the stored plan has {} runs, the specification {}", dir.string(),
                                        s->layout_.plan.size(), layout.plan.size()));
@@ -301,42 +434,7 @@ std::unique_ptr<StudyStore> StudyStore::OpenForWriting(const fs::path& dir, cons
         m.Run();
       }
     }
-    {
-      Statement p(s->db_, "INSERT INTO problems VALUES(?, ?, ?, ?, ?, ?)", db_file);
-      for (std::size_t i = 0; i < layout.problems.size(); ++i) {
-        const auto& e = layout.problems[i];
-        p.Bind(1, static_cast<long long>(i));
-        p.Bind(2, e.label);
-        p.Bind(3, e.name);
-        p.Bind(4, static_cast<long long>(e.budget));
-        p.Bind(5, static_cast<long long>(e.dimension));
-        p.Bind(6, json(e.parameter_names).dump());
-        p.Run();
-      }
-    }
-    {
-      Statement o(s->db_, "INSERT INTO optimizers VALUES(?, ?, ?, ?)", db_file);
-      for (std::size_t i = 0; i < layout.optimizers.size(); ++i) {
-        const auto& e = layout.optimizers[i];
-        o.Bind(1, static_cast<long long>(i));
-        o.Bind(2, e.label);
-        o.Bind(3, e.name);
-        o.Bind(4, static_cast<long long>(e.population));
-        o.Run();
-      }
-    }
-    {
-      Statement p(s->db_, "INSERT INTO plan VALUES(?, ?, ?, ?, ?, ?)", db_file);
-      for (const RunKey& k : layout.plan) {
-        p.Bind(1, static_cast<long long>(k.run_id));
-        p.Bind(2, layout.problems[static_cast<std::size_t>(k.problem)].label);
-        p.Bind(3, layout.optimizers[static_cast<std::size_t>(k.optimizer)].label);
-        p.Bind(4, static_cast<long long>(k.seed));
-        p.Bind(5, static_cast<long long>(k.budget));
-        p.Bind(6, static_cast<long long>(k.population));
-        p.Run();
-      }
-    }
+    WriteLayoutTables(s->db_, layout, db_file);
     s->Exec("COMMIT");
     s->layout_ = layout;
     return 0;

@@ -18,8 +18,8 @@ namespace qtune::study {
 
 // Which runs a process takes: those with run_id % count == index (a cluster job array's task index).
 // Valid: 1 <= count <= 100000, 0 <= index < count; ParseShard checks text, RunStudy the struct it is given
-// (Contains itself does not check: a count of 0 there is a division by zero, a bug). Each shard writes its own study directory; MergeStudies (store.h)
-// joins them.
+// (Contains itself does not check: a count of 0 there is a division by zero, a bug). Each shard writes its
+// own study directory; MergeStudies (store.h) joins them.
 struct Shard {
   int index = 0;
   int count = 1;
@@ -71,10 +71,11 @@ struct RunStudyResult {
 // Executes PendingRuns(study, store, options.shard) and stores each record in `store`, which must be the one
 // OpenForWriting made for this study (its lock held). Runs are handed out dynamically to min(threads,
 // pending) worker threads, each run on options.threads / that many evaluation threads (ExecuteRun); the
-// calling thread only stores records and calls on_progress. A failed run is stored as such and counted; it does
-// not stop the study. Throws qtune::InvalidInput "threads: must be >= 1" or "shard: needs 0 <= index < count"
-// before anything runs. If storing a record fails, no further run starts, the runs in flight finish (their
-// records are dropped), and the store's exception is rethrown; the runs stored before it stay. `study` and `store` are used only during the call.
+// calling thread only stores records and calls on_progress. A failed run is stored as such and counted; it
+// does not stop the study. Throws qtune::InvalidInput "threads: must be >= 1" or "shard: needs 0 <= index <
+// count" before anything runs. If storing a record fails, no further run starts, the runs in flight finish
+// (their records are dropped), and the store's exception is rethrown; the runs stored before it stay. `study`
+// and `store` are used only during the call.
 RunStudyResult RunStudy(const PreparedStudy& study, StudyStore& store, const RunStudyOptions& options);
 
 // The ETA helper shared by the engines: evaluations left / evaluations per second so far.

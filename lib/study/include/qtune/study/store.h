@@ -63,13 +63,18 @@ StudyLayout LayoutOf(const PreparedStudy& study);
 class StudyStore {
  public:
   // Opens DIR/study.db for adding runs, creating DIR and the database (from `layout`) if needed. An existing
-  // database must hold the same specification (SHA-256), else the error names both studies and hashes.
+  // database holds the same specification (SHA-256), or one that `layout` continues: a study grows by
+  // problems, optimizers and seeds. Then every stored run is kept (renumbered to the new plan's run ids, with
+  // its evaluations) and only the new runs are pending. A specification that drops a problem, an optimizer or
+  // a seed, or changes a kept one's name, budget, parameters or population, is refused, naming what changed.
   // The messages, in the order of the checks: "<DIR>: exists and is not a directory", "<DIR>/study.db: exists
-  // and is not a file", "<DIR>: cannot create the study directory (...)", "<DIR>/study.lock: cannot create the
-  // lock file (...)", "<DIR>: the study is in use by another qtune process (lock ... is held)", "<db>: not a
-  // qtune study database ...", "<db>: schema version 2 (this qtune reads 1)", "<DIR>: holds study
-  // 'a' (specification sha256 ...), not 'b' (sha256 ...); use another --out directory", "<DIR>: the stored plan
-  // has N runs, the specification M". A new study's schema, specification and plan are one transaction.
+  // and is not a file", "<DIR>: cannot create the study directory (...)", "<DIR>/study.lock: cannot create
+  // the lock file (...)", "<DIR>: the study is in use by another qtune process (lock ... is held)", "<db>:
+  // not a qtune study database ...", "<db>: schema version 2 (this qtune reads 1)", "<DIR>: holds study 'a'
+  // (sha256
+  // ...), which the specification of 'b' does not continue: problem 'pid': its budget changed from 600 to 300
+  // (...)", "<DIR>: the stored plan has N runs, the specification M". A new study's schema, specification and
+  // plan are one transaction, and so is a growth (a kill leaves the study as it was before).
   static std::unique_ptr<StudyStore> OpenForWriting(const std::filesystem::path& dir, const StudyLayout& layout);
   // Opens an existing study for reading (status, report, export, merge inputs).
   // Takes no lock and changes nothing (a writable database is opened read-write only because SQLite's WAL index
