@@ -28,7 +28,7 @@ void BM_StudyStoreWriteRun(benchmark::State& state) {
   layout.name = "bench";
   layout.spec_text = "{}";
   layout.spec_sha256 = "bench";
-  layout.problems.push_back({"smc", "smc", evaluations, dimension, {}});
+  layout.problems.push_back({"smc", "smc", evaluations, dimension, {}, "", ""});
   for (int i = 0; i < dimension; ++i) layout.problems[0].parameter_names.push_back(fmt::format("p{}", i));
   layout.optimizers.push_back({"pso", "pso", 30});
   constexpr long kRuns = 100000;

@@ -106,7 +106,9 @@ int RunOptimize(const OptimizeOptions& o) {
       {"best_status", has_best ? json(std::string(opt::EvalStatusName(r.best.status))) : json(nullptr)},
       {"best_parameters", best},
       {"best_parameters_on_bounds", on_box},
-      {"best_metrics", metrics}};
+      {"best_metrics", metrics},
+      {"cost_unit", problem->CostUnit()},
+      {"problem_definition", json::parse(problem->Definition())}};
   if (!o.out.empty()) {
     WriteText(fs::path(o.out) / "summary.json", doc.dump(2) + "\n");
     if (kind && has_best) {

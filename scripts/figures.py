@@ -185,8 +185,9 @@ def read_csv(path, required):
     return out
 
 
-def read_text_csv(path, numeric, text):
-    """A CSV with text columns `text` (kept as strings) and numeric ones `numeric`."""
+def read_text_csv(path, numeric, text, optional_text=()):
+    """A CSV with text columns `text` (kept as strings) and numeric ones `numeric`; `optional_text` columns are
+    kept when present (exports of older qtune versions lack them)."""
     if not os.path.isfile(path):
         raise FigureError(f"missing {path}")
     try:
@@ -199,6 +200,9 @@ def read_text_csv(path, numeric, text):
             rows = []
             for k, row in enumerate(reader):
                 r = {c: row[c] for c in text}
+                for c in optional_text:
+                    if c in header:
+                        r[c] = row[c]
                 for c in numeric:
                     try:
                         r[c] = float(row[c]) if row[c] not in ("", None) else math.nan
@@ -810,7 +814,9 @@ def convergence_figure(rows, reproduce):
         if all_pos:
             ax.set_yscale("log")
         ax.set_xlabel("evaluations")
-        ax.set_ylabel("best cost so far" + (" J [1]" if problem in CONTROLLERS else " [1]"))
+        # The cost's unit as the study stored it (d2-rmse: m); J and the test functions are dimensionless.
+        unit = next((r.get("cost_unit") for r in rows if r["problem"] == problem and r.get("cost_unit")), "")
+        ax.set_ylabel("best cost so far" + (" J" if problem in CONTROLLERS else "") + f" [{unit or 1}]")
         ax.set_title(problem_title(problem), color=family_colour(problem))
         ax.legend(loc="upper right", fontsize=7)
     what = "median and IQR band over seeds" if max_runs > 1 else "one run per optimizer"
@@ -872,7 +878,8 @@ def main(argv):
     convergence_rows = ecdf_rows = None
     if os.path.isfile(os.path.join(study, "convergence.csv")):
         convergence_rows = read_text_csv(os.path.join(study, "convergence.csv"),
-                                         ["evaluations", "runs", "median", "q1", "q3"], ["problem", "optimizer"])
+                                         ["evaluations", "runs", "median", "q1", "q3"], ["problem", "optimizer"],
+                                         ["cost_unit"])
     else:
         print(f"{PROG}: no {study}/convergence.csv: no convergence figure", file=sys.stderr)
     if os.path.isfile(os.path.join(study, "ecdf.csv")):

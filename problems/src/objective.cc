@@ -1,14 +1,15 @@
 #include "qtune/problems/objective.h"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
 #include <functional>
-
-#include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
+#include <set>
 
 #include "qtune/core/error.h"
 #include "qtune/core/text.h"
@@ -142,6 +143,65 @@ void ObjectiveSpec::Validate() const {
 }
 
 // ---- Files.
+
+std::string ObjectiveDefinition(const ObjectiveSpec& s) {
+  using nlohmann::json;
+  json j;
+  j["kind"] = s.kind == ObjectiveSpec::Kind::kJ ? "j" : "weighted_sum";
+  j["name"] = s.name;
+  if (!s.description.empty()) j["description"] = s.description;
+  j["scenario"] = s.scenario;
+  j["failure_penalty"] = s.failure_penalty;
+  if (s.kind == ObjectiveSpec::Kind::kJ) {
+    const ObjectiveWeights& w = s.weights;
+    j["w_position"] = {w.w_position[0], w.w_position[1], w.w_position[2]};
+    j["w_attitude"] = {w.w_attitude[0], w.w_attitude[1], w.w_attitude[2]};
+    j["lambda_iae"] = w.lambda_iae;
+    j["lambda_overshoot"] = w.lambda_overshoot;
+    j["lambda_settling"] = w.lambda_settling;
+    j["lambda_rate"] = w.lambda_rate;
+    j["overshoot_bar_pct"] = w.overshoot_bar;
+    j["settling_bar_s"] = w.settling_bar;
+  } else {
+    json terms = json::array(), penalties = json::array();
+    for (const MetricTerm& t : s.terms) {
+      json e = {{"metric", t.metric}, {"weight", t.weight}};
+      if (t.undefined) e["undefined"] = *t.undefined;
+      terms.push_back(e);
+    }
+    for (const MetricPenalty& p : s.penalties) {
+      json e = {{"metric", p.metric},
+                {"weight", p.weight},
+                {p.side == MetricPenalty::Side::kAbove ? "above" : "below", p.threshold}};
+      if (p.undefined) e["undefined"] = *p.undefined;
+      penalties.push_back(e);
+    }
+    if (!terms.empty()) j["terms"] = terms;
+    if (!penalties.empty()) j["penalties"] = penalties;
+  }
+  if (s.flip_margin) {
+    const FlipMarginPenalty& f = *s.flip_margin;
+    j["flip_margin"] = {{"s_target", f.s_target},
+                        {"lambda_margin", f.lambda},
+                        {"scenario", f.scenario},
+                        {"azimuth_step_deg", f.azimuth_step_deg},
+                        {"rel_tol", f.rel_tol}};
+  }
+  return j.dump();  // keys sorted, numbers to the last bit (nlohmann's shortest round-trip form)
+}
+
+std::string ObjectiveUnit(const ObjectiveSpec& s, sim::MetricsKind kind) {
+  if (s.kind == ObjectiveSpec::Kind::kJ || s.flip_margin)
+    return "";  // J and the margin penalty are dimensionless
+  std::set<std::string> units;
+  auto unit_of = [&](const std::string& metric) {
+    const sim::ReportedMetric* m = sim::FindReportedMetric(metric, kind);
+    units.insert(m ? m->unit : std::string());
+  };
+  for (const MetricTerm& t : s.terms) unit_of(t.metric);
+  for (const MetricPenalty& p : s.penalties) unit_of(p.metric);
+  return units.size() == 1 ? *units.begin() : std::string();  // mixed: the weights carry the units
+}
 
 ObjectiveSpec LoadObjective(const std::string& file) {
   // The one strict reader (qtune/json/reader.h): a duplicated key is an error, messages name the JSON path.

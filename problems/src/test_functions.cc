@@ -1,9 +1,10 @@
 #include "qtune/problems/test_functions.h"
 
-#include <cmath>
-#include <numbers>
-
 #include <fmt/format.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "qtune/core/error.h"
 
@@ -40,6 +41,13 @@ TestFunction::TestFunction(Kind kind, int dimension, const opt::Vector& shift) :
 }
 
 std::string TestFunction::Name() const { return fmt::format("{}-{}", KindName(kind_), dimension_); }
+
+std::string TestFunction::Definition() const {
+  nlohmann::json optimum = nlohmann::json::array();
+  for (int i = 0; i < dimension_; ++i) optimum.push_back(optimum_[i]);
+  return nlohmann::json{{"function", KindName(kind_)}, {"dimension", dimension_}, {"optimum", optimum}}
+      .dump();
+}
 
 std::vector<std::string> TestFunction::ParameterNames() const {
   std::vector<std::string> names;

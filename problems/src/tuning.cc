@@ -64,6 +64,17 @@ std::string TuningProblem::Name() const {
 
 std::vector<std::string> TuningProblem::ParameterNames() const { return sim::ParameterNames(*controller_); }
 
+std::string TuningProblem::CostUnit() const {
+  return ObjectiveUnit(objective_.spec(), objective_.scenario().metrics);
+}
+
+std::string TuningProblem::Definition() const {
+  const nlohmann::json j = {{"controller", controller_->Info().name},
+                            {"objective", nlohmann::json::parse(ObjectiveDefinition(objective_.spec()))},
+                            {"scenario", objective_.scenario().name}};
+  return j.dump();
+}
+
 sim::ParameterSet TuningProblem::ToParameterSet(const opt::Vector& x, std::string name) const {
   sim::ParameterSet set;
   set.controller = controller_;

@@ -228,6 +228,36 @@ TEST(Objective, AFlipMarginLeavesRoomForEveryMetricItReports) {
   EXPECT_NO_THROW(spec.Validate());  // 11 without one
 }
 
+TEST(Objective, ADefinitionReadsBackToTheSameObjectiveAndNamesItsUnit) {
+  // Every shipped objective, and one with penalties and an 'undefined', through its definition and back.
+  std::vector<ObjectiveSpec> specs;
+  for (const std::string& name : ShippedObjectiveNames()) specs.push_back(ResolveObjective(name));
+  ObjectiveSpec mixed = ResolveObjective("d2-rmse");
+  mixed.name = "mixed";
+  mixed.terms.push_back({"effort_normalized", 0.1, 0.0});
+  MetricPenalty p;
+  p.metric = "rmse";
+  p.side = MetricPenalty::Side::kAbove;
+  p.threshold = 0.5;
+  p.weight = 3.0;
+  p.undefined = 2.0;
+  mixed.penalties.push_back(p);
+  specs.push_back(mixed);
+  for (const ObjectiveSpec& spec : specs) {
+    const std::string text = ObjectiveDefinition(spec);
+    EXPECT_EQ(text.find('\n'), std::string::npos) << spec.name;  // one line
+    const std::string file = WriteFile(spec.name + "-definition.json", text);
+    EXPECT_EQ(ObjectiveDefinition(LoadObjective(file)), text) << spec.name;
+  }
+  // Units from the metric table: the RMSE is in m; J, a flip margin and a mix of units are dimensionless.
+  EXPECT_EQ(ObjectiveUnit(ResolveObjective("d2-rmse"), sim::MetricsKind::kTracking), "m");
+  EXPECT_EQ(ObjectiveUnit(ResolveObjective("j"), sim::MetricsKind::kStep), "");
+  EXPECT_EQ(ObjectiveUnit(ResolveObjective("j-robust"), sim::MetricsKind::kStep), "");
+  EXPECT_EQ(ObjectiveUnit(mixed, sim::MetricsKind::kTracking), "");  // m and s
+  EXPECT_EQ(MakeTuningProblem("so3", "d2-rmse")->CostUnit(), "m");
+  EXPECT_EQ(MakeTuningProblem("pid")->CostUnit(), "");
+}
+
 TEST(Objective, TheFlipMarginPenaltyIsTheEnvelopesShortfall) {
   const auto plant = io::DefaultPlantParams();
   ObjectiveSpec robust = ResolveObjective("j-robust");

@@ -14,6 +14,7 @@
 // Tests named "...Bug..." exercise defects found while writing these tests; they fail until lib/study is fixed.
 #include "qtune/study/study.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <unistd.h>
@@ -935,6 +936,69 @@ TEST(StudyStore, AStudyGrowsByProblemsOptimizersAndSeedsAndKeepsEveryRun) {
   EXPECT_EQ(StudyStore::OpenForReading(dir)->FinishedRunIds().size(), 12u);
 }
 
+TEST(StudyStore, KeepsWhatEachProblemIsAndRefusesOneThatChangedMeaning) {
+  TempDir tmp;
+  // A study of a tuning problem on an objective file of our own, and a test function.
+  const fs::path objective = tmp / "rmse.json";
+  std::ofstream(objective) << R"({"kind": "weighted_sum", "name": "rmse", "scenario": "d2",
+                                  "terms": [{"metric": "rmse", "weight": 1.0}], "failure_penalty": 1e6})";
+  const std::string spec = fmt::format(R"({{"name": "defs", "problems": ["so3:{}", "sphere-2"],
+                                          "optimizers": ["pso"], "seeds": [1], "budget": 4, "population": 2}})",
+                                       objective.string());
+  const PreparedStudy st = Prepare(spec);
+  const fs::path dir = tmp / "defs";
+  {
+    auto store = StudyStore::OpenForWriting(dir, LayoutOf(st));
+    RunStudy(st, *store, {});
+  }
+  {
+    auto reader = StudyStore::OpenForReading(dir);
+    const auto& problems = reader->layout().problems;
+    EXPECT_EQ(problems[0].cost_unit, "m");
+    EXPECT_EQ(problems[0].definition, st.problem(0).Definition());
+    EXPECT_NE(problems[0].definition.find("\"controller\":\"so3\""), std::string::npos)
+        << problems[0].definition;
+    EXPECT_EQ(problems[1].cost_unit, "");
+    EXPECT_EQ(problems[1].definition, R"({"dimension":2,"function":"sphere","optimum":[0.0,0.0]})");
+    const StudyReport report = BuildReport(*reader, 0.05);
+    EXPECT_EQ(report.problems[0].cost_unit, "m");
+    EXPECT_NE(ReportText(report).find("(best cost in m)"), std::string::npos) << ReportText(report);
+  }
+  // The objective file edited: the same specification now means another problem.
+  std::ofstream(objective) << R"({"kind": "weighted_sum", "name": "rmse", "scenario": "d2",
+                                  "terms": [{"metric": "rmse", "weight": 2.0}], "failure_penalty": 1e6})";
+  const PreparedStudy edited = Prepare(spec);
+  ExpectInvalid([&] { StudyStore::OpenForWriting(dir, LayoutOf(edited)); },
+                {"problem 'so3:", "its definition changed", "\"weight\":2.0"}, "edited objective");
+}
+
+TEST(StudyStore, AStudyMadeBeforeDefinitionsWereStoredGetsThemOnItsNextRun) {
+  TempDir tmp;
+  const PreparedStudy st = Prepare(kStoreSpec);
+  const fs::path dir = tmp / "old";
+  {
+    auto store = StudyStore::OpenForWriting(dir, LayoutOf(st));
+    RunStudy(st, *store, {});
+  }
+  // The problems table as qtune wrote it before: without the two columns.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((dir / "study.db").c_str(), &db), SQLITE_OK);
+    for (const char* sql :
+         {"ALTER TABLE problems DROP COLUMN cost_unit", "ALTER TABLE problems DROP COLUMN definition"})
+      ASSERT_EQ(sqlite3_exec(db, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  }
+  EXPECT_EQ(StudyStore::OpenForReading(dir)->layout().problems[0].definition, "");  // read as unknown
+  EXPECT_EQ(ReportText(BuildReport(*StudyStore::OpenForReading(dir), 0.05)).find("best cost"),
+            std::string::npos);
+  {
+    auto store = StudyStore::OpenForWriting(dir, LayoutOf(st));
+    EXPECT_EQ(store->FinishedRunIds().size(), 2u);
+  }
+  EXPECT_EQ(StudyStore::OpenForReading(dir)->layout().problems[0].definition, st.problem(0).Definition());
+}
+
 TEST(StudyStore, OpenErrors) {
   TempDir tmp;
   ExpectInvalid([&] { StudyStore::OpenForReading(tmp / "missing"); }, {"missing", "no such study directory"},
@@ -1619,9 +1683,10 @@ TEST(ExportCsv, HandMadeRuns) {
     EXPECT_NE(std::find(written.begin(), written.end(), (out / f).string()), written.end()) << f;
   }
 
-  const auto runs = ReadCsv(out / "runs.csv",
-                            "run_id,problem,optimizer,seed,budget,population,status,message,best_cost,evaluations,"
-                            "iterations,wall_time_s,termination,best_status,best_parameters");
+  const auto runs =
+      ReadCsv(out / "runs.csv",
+              "run_id,problem,optimizer,seed,budget,population,status,message,best_cost,evaluations,"
+              "iterations,wall_time_s,termination,best_status,best_parameters,cost_unit");
   EXPECT_EQ(runs.size(), 26u) << "every stored run, the failed one included";
   long failed_rows = 0;
   for (const auto& r : runs) failed_rows += r[6] == "failed" ? 1 : 0;
@@ -1633,14 +1698,17 @@ TEST(ExportCsv, HandMadeRuns) {
   EXPECT_EQ(std::stod(runs[0][8]), 0.5);
   EXPECT_EQ(json::parse(runs[0][14]).size(), 2u) << "best_parameters: a JSON object of the two parameters";
 
-  const auto evals = ReadCsv(out / "evaluations.csv", "run_id,problem,optimizer,seed,idx,cost,status,best_cost,seconds,x");
+  const auto evals = ReadCsv(out / "evaluations.csv",
+                             "run_id,problem,optimizer,seed,index,cost,status,best_cost,seconds,parameters");
   EXPECT_EQ(evals.size(), 24u * 10u + 8u) << "one row per evaluation of every finished run";
   std::map<long, long> per_run;
   for (const auto& r : evals) {
     const long id = std::stol(r[0]);
-    EXPECT_EQ(std::stol(r[4]), per_run[id]) << "idx counts from 0 within a run";
+    EXPECT_EQ(std::stol(r[4]), per_run[id]) << "index counts from 0 within a run";
     ++per_run[id];
-    EXPECT_EQ(json::parse(r[9]).size(), 2u) << r[9];
+    const json point = json::parse(r[9]);  // by parameter name, in decision-vector order
+    ASSERT_EQ(point.size(), 2u) << r[9];
+    EXPECT_TRUE(point.contains("x0") && point.contains("x1")) << r[9];
   }
   EXPECT_EQ(per_run.size(), 25u);
   EXPECT_EQ(per_run[4], 8);
@@ -1654,7 +1722,8 @@ TEST(ExportCsv, HandMadeRuns) {
   EXPECT_EQ(std::stod(evals[11][7]), 10.0);
 
   // Convergence: the median of the best-so-far at the last grid point is the median of the best costs.
-  const auto conv = ReadCsv(out / "convergence.csv", "problem,optimizer,evaluations,runs,median,q1,q3");
+  const auto conv =
+      ReadCsv(out / "convergence.csv", "problem,optimizer,evaluations,runs,median,q1,q3,cost_unit");
   std::map<std::string, std::vector<std::vector<std::string>>> by;
   for (const auto& r : conv) by[r[0] + "/" + r[1]].push_back(r);
   const std::map<std::string, std::pair<double, long>> last_median = {

@@ -104,6 +104,22 @@ Evaluation Problem::Evaluate(const Vector& x, Workspace* workspace, double prune
 
 std::unique_ptr<Workspace> Problem::MakeWorkspace() const { return nullptr; }
 
+std::string Problem::Definition() const {
+  // {"name": Name()} with the name as a JSON string (lib/opt sees no JSON library: the few escapes by hand).
+  std::string out = "{\"name\": \"";
+  for (const char c : Name()) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (static_cast<unsigned char>(c) < 0x20) {
+      out += fmt::format("\\u{:04x}", static_cast<unsigned>(static_cast<unsigned char>(c)));
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"}";
+}
+
 Evaluation Problem::DoEvaluateIn(const Vector& x, Workspace&, double) const { return DoEvaluate(x); }
 
 }  // namespace qtune::opt

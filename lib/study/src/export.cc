@@ -16,8 +16,6 @@
 namespace qtune::study {
 namespace {
 
-using internal::DoublesJson;
-
 namespace fs = std::filesystem;
 using ojson = nlohmann::ordered_json;
 
@@ -127,31 +125,40 @@ std::vector<std::string> ExportCsv(const StudyStore& store, const fs::path& out)
   std::vector<std::string> written;
   {
     File f(out / "runs.csv", &written);
-    f.Print("run_id,problem,optimizer,seed,budget,population,status,message,best_cost,evaluations,iterations,"
-            "wall_time_s,termination,best_status,best_parameters\n");
+    f.Print(
+        "run_id,problem,optimizer,seed,budget,population,status,message,best_cost,evaluations,iterations,"
+        "wall_time_s,termination,best_status,best_parameters,cost_unit\n");
     for (const RunRecord& r : store.LoadRuns(false)) {
       ojson params = ojson::object();
       for (std::size_t i = 0; i < r.best_x.size() && i < r.parameter_names.size(); ++i) params[r.parameter_names[i]] = r.best_x[i];
-      f.Print("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.run_id, Csv(r.problem), Csv(r.optimizer), r.seed,
-              r.budget, r.population, r.status, Csv(r.message), Num(r.best_cost), r.evaluations, r.iterations,
-              Num(r.wall_time_s), r.termination, r.best_status, Csv(params.dump()));
+      f.Print(
+          "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", r.run_id, Csv(r.problem), Csv(r.optimizer),
+          r.seed, r.budget, r.population, r.status, Csv(r.message), Num(r.best_cost), r.evaluations,
+          r.iterations, Num(r.wall_time_s), r.termination, r.best_status, Csv(params.dump()),
+          Csv(l.problems.at(static_cast<std::size_t>(l.plan.at(static_cast<std::size_t>(r.run_id)).problem))
+                  .cost_unit));
     }
   }
   {
     File f(out / "evaluations.csv", &written);
-    f.Print("run_id,problem,optimizer,seed,idx,cost,status,best_cost,seconds,x\n");
+    // "index" as in a trace CSV (the database's column is idx: INDEX is an SQL keyword); the point as an
+    // object of the problem's parameter names, in decision-vector order.
+    f.Print("run_id,problem,optimizer,seed,index,cost,status,best_cost,seconds,parameters\n");
     for (const auto& per_problem : by)
       for (const auto& runs : per_problem)
         for (const RunRecord& r : runs)
           for (std::size_t i = 0; i < r.trace.size(); ++i) {
             const EvaluationRecord& e = r.trace[i];
+            ojson point = ojson::object();
+            for (std::size_t k = 0; k < e.x.size() && k < r.parameter_names.size(); ++k)
+              point[r.parameter_names[k]] = e.x[k];
             f.Print("{},{},{},{},{},{},{},{},{},{}\n", r.run_id, Csv(r.problem), Csv(r.optimizer), r.seed, i,
-                    Num(e.cost), e.status, Num(e.best_cost), Num(e.seconds), Csv(DoublesJson(e.x)));
+                    Num(e.cost), e.status, Num(e.best_cost), Num(e.seconds), Csv(point.dump()));
           }
   }
   {
     File f(out / "convergence.csv", &written);
-    f.Print("problem,optimizer,evaluations,runs,median,q1,q3\n");
+    f.Print("problem,optimizer,evaluations,runs,median,q1,q3,cost_unit\n");
     for (std::size_t p = 0; p < by.size(); ++p)
       for (std::size_t o = 0; o < by[p].size(); ++o) {
         const auto& runs = by[p][o];
@@ -161,8 +168,9 @@ std::vector<std::string> ExportCsv(const StudyStore& store, const fs::path& out)
           for (const RunRecord& r : runs)
             if (!r.trace.empty()) v.push_back(BestAfter(r, n));
           if (v.empty()) continue;
-          f.Print("{},{},{},{},{},{},{}\n", Csv(l.problems[p].label), Csv(l.optimizers[o].label), n, v.size(),
-                  Num(stats::Quantile(v, 0.5)), Num(stats::Quantile(v, 0.25)), Num(stats::Quantile(v, 0.75)));
+          f.Print("{},{},{},{},{},{},{},{}\n", Csv(l.problems[p].label), Csv(l.optimizers[o].label), n,
+                  v.size(), Num(stats::Quantile(v, 0.5)), Num(stats::Quantile(v, 0.25)),
+                  Num(stats::Quantile(v, 0.75)), Csv(l.problems[p].cost_unit));
         }
       }
   }

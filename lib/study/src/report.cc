@@ -83,6 +83,8 @@ StudyReport BuildReport(const StudyStore& store, double alpha) {
   for (std::size_t p = 0; p < layout.problems.size(); ++p) {
     ProblemReport pr;
     pr.problem = layout.problems[p].label;
+    pr.cost_unit = layout.problems[p].cost_unit;
+    pr.definition = layout.problems[p].definition;
     std::vector<const RunRecord*> runs_of_problem;
     for (const auto& list : by[p]) runs_of_problem.insert(runs_of_problem.end(), list.begin(), list.end());
     if (const auto it = spec.targets.find(pr.problem); it != spec.targets.end()) {
@@ -205,6 +207,8 @@ std::string ReportJson(const StudyReport& r) {
   for (const ProblemReport& p : r.problems) {
     ojson jp;
     jp["problem"] = p.problem;
+    jp["cost_unit"] = p.cost_unit;
+    jp["definition"] = p.definition.empty() ? ojson(nullptr) : ojson::parse(p.definition, nullptr, false);
     jp["targets"] = p.targets;
     jp["default_targets"] = p.default_targets;
     jp["optimizers"] = ojson::array();
@@ -267,7 +271,11 @@ std::string ReportText(const StudyReport& r) {
   std::string s = fmt::format("study {} ({}): {}/{} runs finished{}\n", r.name, r.spec_sha256.substr(0, 12),
                               r.finished, r.total, r.complete ? "" : " (incomplete)");
   for (const ProblemReport& p : r.problems) {
-    s += fmt::format("\n== {} ==\n", p.problem);
+    // The unit when the study stored it (studies made before qtune did have no definition).
+    const std::string unit = !p.cost_unit.empty()   ? " (best cost in " + p.cost_unit + ")"
+                             : p.definition.empty() ? std::string()
+                                                    : std::string(" (best cost dimensionless)");
+    s += fmt::format("\n== {}{} ==\n", p.problem, unit);
     // Ranked by median (undefined medians last).
     std::vector<const OptimizerResult*> order;
     for (const auto& o : p.optimizers) order.push_back(&o);

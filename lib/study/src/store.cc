@@ -37,7 +37,8 @@ constexpr int kSchemaVersion = 1;
 constexpr const char* kSchema = R"sql(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE problems(problem_index INTEGER PRIMARY KEY, problem TEXT NOT NULL UNIQUE, name TEXT NOT NULL,
-                      budget INTEGER NOT NULL, dimension INTEGER NOT NULL, parameter_names TEXT NOT NULL);
+                      budget INTEGER NOT NULL, dimension INTEGER NOT NULL, parameter_names TEXT NOT NULL,
+                      cost_unit TEXT NOT NULL DEFAULT '', definition TEXT NOT NULL DEFAULT '');
 CREATE TABLE optimizers(optimizer_index INTEGER PRIMARY KEY, optimizer TEXT NOT NULL UNIQUE, name TEXT NOT NULL,
                         population INTEGER NOT NULL);
 CREATE TABLE plan(run_id INTEGER PRIMARY KEY, problem TEXT NOT NULL, optimizer TEXT NOT NULL, seed INTEGER NOT NULL,
@@ -132,8 +133,9 @@ StudyLayout LayoutOf(const PreparedStudy& study) {
   l.qtune_version = QTUNE_VERSION;
   for (std::size_t i = 0; i < spec.problems.size(); ++i) {
     const opt::Problem& p = study.problem(static_cast<int>(i));
-    l.problems.push_back({spec.problems[i].label, spec.problems[i].name, study.budget_of_problem(static_cast<int>(i)),
-                          p.Dimension(), p.ParameterNames()});
+    l.problems.push_back({spec.problems[i].label, spec.problems[i].name,
+                          study.budget_of_problem(static_cast<int>(i)), p.Dimension(), p.ParameterNames(),
+                          p.CostUnit(), p.Definition()});
   }
   for (std::size_t i = 0; i < spec.optimizers.size(); ++i) {
     const OptimizerEntry& o = spec.optimizers[i];
@@ -159,6 +161,26 @@ void StudyStore::Exec(const char* sql) const {
 
 namespace {
 
+// Whether `table` has `column` (a column added after the first studies were written).
+bool HasColumn(sqlite3* db, const char* table, const char* column, const fs::path& where) {
+  Statement s(
+      db,
+      fmt::format("SELECT count(*) FROM pragma_table_info('{}') WHERE name = '{}'", table, column).c_str(),
+      where);
+  return s.Step() && s.Int(0) > 0;
+}
+
+// Adds the columns of the problems table that studies made before qtune stored them lack (inside the caller's
+// transaction).
+void AddProblemDescriptionColumns(sqlite3* db, const fs::path& where) {
+  if (HasColumn(db, "problems", "definition", where)) return;
+  for (const char* sql : {"ALTER TABLE problems ADD COLUMN cost_unit TEXT NOT NULL DEFAULT ''",
+                          "ALTER TABLE problems ADD COLUMN definition TEXT NOT NULL DEFAULT ''"}) {
+    Statement a(db, sql, where);
+    a.Run();
+  }
+}
+
 // Reads what the database says the study is; throws for a database that is not a qtune study.
 StudyLayout ReadLayout(sqlite3* db, const fs::path& where) {
   StudyLayout l;
@@ -176,9 +198,18 @@ StudyLayout ReadLayout(sqlite3* db, const fs::path& where) {
   }
   if (l.spec_sha256.empty()) throw InvalidInput(fmt::format("{}: not a qtune study database (no specification)", where.string()));
   {
-    Statement s(db, "SELECT problem, name, budget, dimension, parameter_names FROM problems ORDER BY problem_index", where);
+    // cost_unit and definition: only in studies made since qtune stores them (read as "" otherwise).
+    const bool described = HasColumn(db, "problems", "definition", where);
+    Statement s(db,
+                described ? "SELECT problem, name, budget, dimension, parameter_names, cost_unit, definition "
+                            "FROM problems ORDER BY problem_index"
+                          : "SELECT problem, name, budget, dimension, parameter_names, '', '' FROM problems "
+                            "ORDER BY problem_index",
+                where);
     while (s.Step()) {
-      StudyLayout::Problem p{s.Text(0), s.Text(1), static_cast<long>(s.Int(2)), static_cast<int>(s.Int(3)), {}};
+      StudyLayout::Problem p{
+          s.Text(0), s.Text(1), static_cast<long>(s.Int(2)), static_cast<int>(s.Int(3)), {},
+          s.Text(5), s.Text(6)};
       const json names = json::parse(s.Text(4), nullptr, false);
       if (names.is_array())
         for (const json& n : names) p.parameter_names.push_back(n.is_string() ? n.get<std::string>() : std::string());
@@ -246,7 +277,11 @@ auto AsStudyDatabase(const fs::path& file, F&& f) {
 // The problems, optimizers and plan tables of `layout` (into empty tables, inside the caller's transaction).
 void WriteLayoutTables(sqlite3* db, const StudyLayout& layout, const fs::path& db_file) {
   {
-    Statement p(db, "INSERT INTO problems VALUES(?, ?, ?, ?, ?, ?)", db_file);
+    Statement p(
+        db,
+        "INSERT INTO problems(problem_index, problem, name, budget, dimension, parameter_names, cost_unit, "
+        "definition) VALUES(?, ?, ?, ?, ?, ?, ?, ?)",
+        db_file);
     for (std::size_t i = 0; i < layout.problems.size(); ++i) {
       const auto& e = layout.problems[i];
       p.Bind(1, static_cast<long long>(i));
@@ -255,6 +290,8 @@ void WriteLayoutTables(sqlite3* db, const StudyLayout& layout, const fs::path& d
       p.Bind(4, static_cast<long long>(e.budget));
       p.Bind(5, static_cast<long long>(e.dimension));
       p.Bind(6, json(e.parameter_names).dump());
+      p.Bind(7, e.cost_unit);
+      p.Bind(8, e.definition);
       p.Run();
     }
   }
@@ -308,6 +345,11 @@ std::vector<std::pair<long, long>> GrowthOf(const StudyLayout& stored, const Stu
     if (it->dimension != p.dimension || it->parameter_names != p.parameter_names)
       throw conflict(fmt::format("problem '{}': its parameters changed ({} to {})", p.label,
                                  json(p.parameter_names).dump(), json(it->parameter_names).dump()));
+    if (!p.definition.empty() && it->definition != p.definition)
+      throw conflict(
+          fmt::format("problem '{}': its definition changed (an objective or scenario file edited since "
+                      "the study began?) from {} to {}",
+                      p.label, p.definition, it->definition));
   }
   for (const StudyLayout::Optimizer& o : stored.optimizers) {
     const auto it = std::find_if(grown.optimizers.begin(), grown.optimizers.end(),
@@ -395,6 +437,7 @@ std::unique_ptr<StudyStore> StudyStore::OpenForWriting(const fs::path& dir, cons
           s->Exec(fmt::format("UPDATE {} SET run_id = -1 - run_id", table).c_str());
         }
         s->Exec("DROP TABLE remap");
+        AddProblemDescriptionColumns(s->db_, db_file);
         s->Exec("DELETE FROM plan");
         s->Exec("DELETE FROM problems");
         s->Exec("DELETE FROM optimizers");
@@ -416,6 +459,34 @@ std::unique_ptr<StudyStore> StudyStore::OpenForWriting(const fs::path& dir, cons
       if (s->layout_.plan.size() != layout.plan.size())
         throw InvalidInput(fmt::format("{}: the stored plan has {} runs, the specification {}", dir.string(),
                                        s->layout_.plan.size(), layout.plan.size()));
+      // The same specification, but its problems must still mean what they meant: an objective or scenario
+      // file edited between two sessions would mix two problems under one label.
+      bool undescribed = false;
+      for (std::size_t i = 0; i < layout.problems.size(); ++i) {
+        const StudyLayout::Problem &stored = s->layout_.problems[i], &now = layout.problems[i];
+        if (stored.definition.empty()) {
+          undescribed = true;
+        } else if (stored.definition != now.definition) {
+          throw InvalidInput(
+              fmt::format("{}: problem '{}': its definition changed since the study began (an "
+                          "objective or scenario file edited?): from {} to {}",
+                          dir.string(), stored.label, stored.definition, now.definition));
+        }
+      }
+      if (undescribed) {  // a study made before qtune stored definitions: record them now
+        s->Exec("BEGIN IMMEDIATE");
+        AddProblemDescriptionColumns(s->db_, db_file);
+        Statement u(s->db_, "UPDATE problems SET cost_unit = ?, definition = ? WHERE problem = ?", db_file);
+        for (std::size_t i = 0; i < layout.problems.size(); ++i) {
+          u.Bind(1, layout.problems[i].cost_unit);
+          u.Bind(2, layout.problems[i].definition);
+          u.Bind(3, layout.problems[i].label);
+          u.Run();
+          s->layout_.problems[i].cost_unit = layout.problems[i].cost_unit;
+          s->layout_.problems[i].definition = layout.problems[i].definition;
+        }
+        s->Exec("COMMIT");
+      }
       return 0;
     }
     // A new study: schema, specification and plan in one transaction (a kill leaves no half-made study).

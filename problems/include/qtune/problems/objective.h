@@ -149,6 +149,15 @@ std::vector<std::string> ShippedObjectiveNames();
 // Throws as ResolveObjective if the data directory has no valid j.json.
 ObjectiveSpec DefaultObjective();  // data/objective/j.json
 
+// An objective as one line of JSON in its file's form (docs/objectives.md; LoadObjective reads it back to the
+// same spec), keys sorted and numbers exact: what a study stores as part of a problem's definition and
+// `qtune optimize` writes into summary.json. "source" and "notes" of a file are not part of it.
+std::string ObjectiveDefinition(const ObjectiveSpec& spec);
+// The unit of the objective's cost on scenarios of `kind`: "" for J, for anything with a flip-margin penalty
+// (dimensionless) and for a weighted sum of metrics of different units (the weights carry the units); else
+// the one unit its terms and penalties share (the metric table's: d2-rmse is in "m").
+std::string ObjectiveUnit(const ObjectiveSpec& spec, sim::MetricsKind kind);
+
 // The metric names an objective may use on scenarios of `kind` (the rows of sim::ReportedMetrics() without a
 // not_for_objectives reason), in the order evaluate/sweep report them.
 std::vector<std::string> MetricNames(sim::MetricsKind kind);

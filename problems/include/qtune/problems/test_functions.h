@@ -27,6 +27,8 @@ class TestFunction : public opt::Problem {
   opt::Bounds GetBounds() const override { return bounds_; }
   std::vector<std::string> ParameterNames() const override;
   int Dimension() const override { return dimension_; }
+  // {"function": "rosenbrock", "dimension": 4, "optimum": [...]}: the kind, the size and where f = 0.
+  std::string Definition() const override;
   opt::Vector Optimum() const { return optimum_; }
   static constexpr double kOptimalValue = 0.0;
 

@@ -63,6 +63,11 @@ class TuningProblem : public opt::Problem {
   std::vector<std::string> ParameterNames() const override;
   int Dimension() const override { return bounds_.size(); }
   double FailurePenalty() const override { return objective_.spec().failure_penalty; }
+  // The objective's unit on its scenario (ObjectiveUnit): "" for J, "m" for d2-rmse.
+  std::string CostUnit() const override;
+  // {"controller": ..., "objective": ObjectiveDefinition(...), "scenario": ...}, keys sorted. The plant is
+  // not part of it (every problem MakeProblem builds is on Table 2's).
+  std::string Definition() const override;
   const sim::Controller& controller() const { return *controller_; }
   const BoundObjective& objective() const { return objective_; }
   const model::QuadrotorParams& plant() const { return plant_; }

@@ -200,6 +200,16 @@ class Problem {
   // Default 1e6, J's (docs/model.md section 5.3); it must be finite (not checked) and should exceed any cost
   // of a successful candidate, so that failures rank last.
   virtual double FailurePenalty() const { return 1e6; }
+  // The unit of the cost, written as the metric table writes units ("m", "s", "deg";
+  // qtune/sim/metric_table.h), for reports, exports and figure axes; "" for a dimensionless cost (J of
+  // Sec. 2.5.2, the test functions) and for a weighted sum of metrics of different units (its weights carry
+  // the units). Default "".
+  virtual std::string CostUnit() const { return std::string(); }
+  // What the problem is, as one line of JSON that a study stores beside its label (runs are comparable only
+  // when their problems' definitions are equal): a tuning problem's controller, objective (in its file's
+  // form) and scenario, a test function's kind and dimension. Deterministic: the same problem gives the same
+  // text on every machine. Default: {"name": Name()}.
+  virtual std::string Definition() const;
 
  private:
   // Evaluates a checked point (right size, finite). DoEvaluateIn gets the workspace and prune_above of

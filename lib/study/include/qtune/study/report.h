@@ -61,6 +61,8 @@ inline constexpr std::size_t kMinRunsForTests = 2;
 
 struct ProblemReport {
   std::string problem;  // the label
+  std::string cost_unit;   // the best costs' unit (opt::Problem::CostUnit; "" dimensionless or not stored)
+  std::string definition;  // opt::Problem::Definition() as stored ("" in a study made before qtune stored it)
   // The spec's targets for the problem, else every tenth of the 51 DefaultTargetsOf (six values, fewer when the
   // default targets collapse to one); empty without a finished run.
   std::vector<double> targets;  // as used for TargetResult (the spec's, else default report targets)

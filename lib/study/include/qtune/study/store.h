@@ -44,6 +44,8 @@ struct StudyLayout {
     long budget = 0;
     int dimension = 0;
     std::vector<std::string> parameter_names;
+    std::string cost_unit;   // opt::Problem::CostUnit(): "" dimensionless, "m" for d2-rmse
+    std::string definition;  // opt::Problem::Definition(); "" in a study made before qtune stored it
   };
   struct Optimizer {
     std::string label, name;
