@@ -85,6 +85,14 @@ inline void RequireWritableTargets(const std::string& dir, std::initializer_list
   }
 }
 
+// A command-line option out of its range or otherwise invalid as a number, found after parsing (by the
+// option's own check or a library's): a bad command line like CLI11's own errors, so exit code 2 (main.cc).
+// The one rule: a number on the command line outside its range exits 2, integer or not; a bad input file
+// exits 1.
+struct OptionError : InvalidInput {
+  using InvalidInput::InvalidInput;
+};
+
 // Runs a library validation whose messages start with a field name ("budget: must be >= 1, got 0") and
 // rethrows a failure with that field replaced by the command-line option that sets it ("--budget: ...").
 template <class Check>
@@ -95,7 +103,7 @@ void ValidateAsOptions(Check&& check, std::initializer_list<std::pair<std::strin
     const std::string what = e.what();
     for (const auto& [field, flag] : fields) {
       if (what.rfind(field, 0) == 0 && what.compare(field.size(), 2, ": ") == 0)
-        throw InvalidInput(std::string(flag) + what.substr(field.size()));
+        throw OptionError(std::string(flag) + what.substr(field.size()));
     }
     throw;
   }
@@ -234,9 +242,14 @@ struct IntegratorOverrides {
     if (atol) s->integrator.atol = *atol;
     if (max_step) s->integrator.max_step = *max_step;
     if (sample_spacing) {
-      RequirePositive(*sample_spacing, "--sample-spacing");
+      ValidateAsOptions([&] { RequirePositive(*sample_spacing, "sample spacing"); },
+                        {{"sample spacing", "--sample-spacing"}});
       s->sample_spacing = *sample_spacing;
     }
+    // The integrator's own check names its fields ("ode option rtol: ..."); those set here are options.
+    ValidateAsOptions([&] { s->integrator.Validate(); }, {{"ode option rtol", "--rtol"},
+                                                          {"ode option atol", "--atol"},
+                                                          {"ode option max_step", "--max-step"}});
     s->Validate();
   }
 };

@@ -65,8 +65,8 @@ int RunCompare(const CompareOptions& o) {
   std::vector<std::unique_ptr<opt::Solver>> solvers;
   for (const auto& n : names) solvers.push_back(solvers::MakeSolver(n));  // all names checked before any run
   opt::SolveOptions options;
-  if (o.budget && *o.budget <= 0) throw InvalidInput(fmt::format("--budget: must be >= 1, got {}", *o.budget));
-  if (o.seed < 0) throw InvalidInput(fmt::format("--seed: must be >= 0, got {}", o.seed));
+  if (o.budget && *o.budget <= 0) throw OptionError(fmt::format("--budget: must be >= 1, got {}", *o.budget));
+  if (o.seed < 0) throw OptionError(fmt::format("--seed: must be >= 0, got {}", o.seed));
   options.budget = o.budget.value_or(kind ? kind->Info().paper_budget : 600);
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;

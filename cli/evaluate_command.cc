@@ -29,7 +29,8 @@ int RunEvaluate(const EvaluateOptions& o) {
   if (o.output_interval && o.trajectory.empty())
     throw InvalidInput("--output-interval: needs --trajectory FILE (it sets that file's time grid)");
   if (o.output_interval && !(std::isfinite(*o.output_interval) && *o.output_interval > 0.0))
-    throw InvalidInput(fmt::format("--output-interval: must be a positive number of seconds, got {}", *o.output_interval));
+    throw OptionError(
+        fmt::format("--output-interval: must be a positive number of seconds, got {}", *o.output_interval));
   const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   sim::Scenario scenario =
       ScenarioOfKind(o.scenario, {sim::MetricsKind::kStep, sim::MetricsKind::kTracking},

@@ -1,5 +1,6 @@
-// qtune: quadrotor controller tuning as black-box optimization. Data goes to stdout (tables or JSON), progress
-// and errors to stderr. Exit codes: 0 success, 1 bad input or failure, 2 bad command line.
+// qtune: quadrotor controller tuning as black-box optimization. Data goes to stdout (tables or JSON),
+// progress and errors to stderr. Exit codes: 0 success, 1 bad input or failure, 2 bad command line (an
+// unknown option, a malformed value, a number out of its range: cli::OptionError).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +15,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "common.h"
 #include "qtune/core/error.h"
 #include "qtune/core/plugin.h"
 
@@ -30,6 +32,18 @@ std::string OneLine(std::string s) {
     else out += c;
   }
   return out;
+}
+
+// The help of the subcommand that was being parsed (qtune study run --help), not the top level's.
+std::string HelpOf(const CLI::App& app) {
+  std::string help = "qtune";
+  for (const CLI::App* a = &app;;) {
+    const auto subs = a->get_subcommands();
+    if (subs.empty()) break;
+    a = subs.front();
+    help += " " + a->get_name();
+  }
+  return help;
 }
 
 // The plug-ins to load: QTUNE_PLUGINS's list, then every --plugin PATH / --plugin=PATH of the command line,
@@ -100,15 +114,7 @@ int main(int argc, char** argv) {
     const auto extra = app.remaining();
     if (app.get_subcommands().empty() && !extra.empty() && !extra.front().starts_with('-'))
       what = fmt::format("unknown subcommand '{}' (expected evaluate, sweep, synth, objective, optimize, compare, reproduce, study, envelope or list)", OneLine(extra.front()));
-    // Point to the help of the subcommand that was being parsed (qtune study run --help), not the top level's.
-    std::string help = "qtune";
-    for (const CLI::App* a = &app;;) {
-      const auto subs = a->get_subcommands();
-      if (subs.empty()) break;
-      a = subs.front();
-      help += " " + a->get_name();
-    }
-    fmt::print(stderr, "qtune: error: {} (run '{} --help')\n", what, help);
+    fmt::print(stderr, "qtune: error: {} (run '{} --help')\n", what, HelpOf(app));
     return 2;
   }
   try {
@@ -129,6 +135,10 @@ int main(int argc, char** argv) {
   } catch (const std::system_error& e) {  // fmt's report of a failed write to stdout
     fmt::print(stderr, "qtune: error: writing the results failed ({})\n", OneLine(e.what()));
     return 1;
+  } catch (
+      const qtune::cli::OptionError& e) {  // a number out of range on the command line: as CLI11's errors
+    fmt::print(stderr, "qtune: error: {} (run '{} --help')\n", OneLine(e.what()), HelpOf(app));
+    return 2;
   } catch (const qtune::InvalidInput& e) {
     fmt::print(stderr, "qtune: error: {}\n", OneLine(e.what()));
     return 1;

@@ -53,8 +53,8 @@ int RunOptimize(const OptimizeOptions& o) {
 
   opt::SolveOptions options;
   options.budget = o.budget.value_or(kind ? kind->Info().paper_budget : 600);
-  if (o.budget && *o.budget <= 0) throw InvalidInput(fmt::format("--budget: must be >= 1, got {}", *o.budget));
-  if (o.seed < 0) throw InvalidInput(fmt::format("--seed: must be >= 0, got {}", o.seed));
+  if (o.budget && *o.budget <= 0) throw OptionError(fmt::format("--budget: must be >= 1, got {}", *o.budget));
+  if (o.seed < 0) throw OptionError(fmt::format("--seed: must be >= 0, got {}", o.seed));
   options.seed = static_cast<std::uint64_t>(o.seed);
   options.threads = o.threads;
   options.population = o.population;

@@ -180,7 +180,8 @@ int RunStudyMerge(const StudyOptions& o) {
 
 int RunStudyReport(const StudyOptions& o) {
   const Format format = ParseFormat(o.format);
-  if (!(o.alpha > 0.0 && o.alpha < 1.0)) throw InvalidInput(fmt::format("--alpha: must be in (0, 1), got {}", o.alpha));
+  if (!(o.alpha > 0.0 && o.alpha < 1.0))
+    throw OptionError(fmt::format("--alpha: must be in (0, 1), got {}", o.alpha));
   const auto store = study::StudyStore::OpenForReading(o.dirs.at(0));
   const study::StudyReport report = study::BuildReport(*store, o.alpha);
   if (!report.complete && !o.quiet)

@@ -33,10 +33,10 @@ int RunSweep(const SweepOptions& o) {
     const double s = *o.azimuth_step;
     const double count = std::isfinite(s) && s > 0.0 ? 360.0 / s : 0.0;
     if (!(s > 0.0 && s <= 180.0 && std::fabs(count - std::round(count)) < 1e-9))
-      throw InvalidInput(fmt::format("--azimuth-step: must divide 360 degrees (e.g. 15, 90), got {}", s));
+      throw OptionError(fmt::format("--azimuth-step: must divide 360 degrees (e.g. 15, 90), got {}", s));
   }
   if (!(std::isfinite(o.disturbance_scale) && o.disturbance_scale >= 0.0))
-    throw InvalidInput(
+    throw OptionError(
         fmt::format("--disturbance-scale: must be a finite number >= 0, got {}", o.disturbance_scale));
   const sim::ParameterSet set = ParamsFor(o.controller, o.params);
   sim::Scenario scenario = ScenarioOfKind(o.scenario, {sim::MetricsKind::kSweep},

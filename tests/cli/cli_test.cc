@@ -704,8 +704,8 @@ TEST_F(Cli, BadInputFoundByFuzzing) {
   ExpectError(Run({"evaluate", "--controller", "pid", "--params", "pid-pso", "--scenario", "s1", "--plant",
                    tau.string()}),
               1, {tau.string(), "tau_rp_max"});
-  ExpectError(Run({"optimize", "--problem", "sphere-999", "--optimizer", "pso", "--population", "1000000"}), 1,
-              {"--population", "1e7"});
+  ExpectError(Run({"optimize", "--problem", "sphere-999", "--optimizer", "pso", "--population", "1000000"}),
+              2, {"--population", "1e7"});
   ExpectError(Run({"objective", "--controller", "pid", "--params", "pid-pso", "--scenario", ""}), 2, {"--scenario"});
   fs::create_directories(dir_ / "blocked" / "summary.json");  // a directory where a file will go: found before the run
   ExpectError(Run({"optimize", "--problem", "sphere-2", "--optimizer", "pso", "--out", (dir_ / "blocked").string()}), 1,
@@ -1226,7 +1226,8 @@ TEST_F(Cli, TrajectoryOnAnOutputGridAndEmptyNumbersRejected) {
     EXPECT_NEAR(std::stod(Split(lines[k], ',')[0]), 0.01 * static_cast<double>(k - 1), 1e-9) << lines[k];
   EXPECT_LT(fs::file_size(file), 3u << 20) << "every recorded sample of the SMC D2 run is about 106 MB";
   ExpectError(Run({"evaluate", "--params", "smc-pso", "--scenario", "s1", "--trajectory", file.string(),
-                   "--output-interval", "0"}), 1, {"--output-interval"});
+                   "--output-interval", "0"}),
+              2, {"--output-interval"});
   ExpectError(Run({"evaluate", "--params", "smc-pso", "--scenario", "s1", "--output-interval", "0.1"}), 1,
               {"--output-interval", "--trajectory"});
   // An empty value for a floating-point option is an error, not "not given" (it was taken as the default).
@@ -1299,7 +1300,8 @@ TEST_F(Cli, EnvelopeJsonAndBadInput) {
                                     {"--rel-tol", "0.5"}, {"--rel-tol", "0"}, {"--at-scale", "-1"},
                                     {"--azimuth-step", "7"}}) {
     SCOPED_TRACE(std::string(flag) + " " + value);
-    ExpectError(Run({"envelope", "--params", "pid-pso", flag, value}), 1, {flag});
+    ExpectError(Run({"envelope", "--params", "pid-pso", flag, value}), 2,
+                {flag});  // out of range: a bad command line, as integers
   }
   ExpectError(Run({"envelope", "--params", "pid-pso", "--scale-max", ""}), 2, {"empty value"});
 }
