@@ -167,7 +167,8 @@ def read_csv(path, required):
         raise FigureError(f"{path}: cannot read: {e}")
     if len(rows) < 2:
         raise FigureError(f"{path}: no data rows")
-    header = rows[0]
+    # "X [m]" is column X (qtune's trajectory CSVs put the unit in the header; older ones did not).
+    header = [h.split(" [", 1)[0] for h in rows[0]]
     missing = [c for c in required if c not in header]
     if missing:
         raise FigureError(f"{path}: no column {missing[0]} (a CSV of an older qtune? rerun scripts/figures.sh)")

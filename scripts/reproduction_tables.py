@@ -57,10 +57,12 @@ def table(title, doc, keys=None):
         elif isinstance(pv, (int, float)) and isinstance(qv, (int, float)):
             dev = f"{qv - pv:+.3g} (abs)"
         print(f"| {path} | {fmt(pv)} | {fmt(qv)} | {dev} |")
-        if path == "recovery_time" and "recovery_time_output_grid" in doc:
-            gv = doc["recovery_time_output_grid"]
-            gdev = f"{100.0 * (gv - pv) / abs(pv):+.2f} %" if isinstance(gv, (int, float)) and pv else ""
-            print(f"| recovery_time on the 0.01 s output grid | {fmt(pv)} | {fmt(gv)} | {gdev} |")
+        # qtune compares Table 9's recovery time with its own on the paper's 0.01 s output grid; the
+        # continuous-time one is shown beside it.
+        if path == "recovery_time_output_grid" and "recovery_time" in doc:
+            cv = doc["recovery_time"]
+            cdev = f"{100.0 * (cv - pv) / abs(pv):+.2f} %" if isinstance(cv, (int, float)) and pv else ""
+            print(f"| recovery_time in continuous time | {fmt(pv)} | {fmt(cv)} | {cdev} |")
 
 
 for scenario, label in [("s1", "Table 7 (S1, 10 s)"), ("d1", "Tables 8, A5, A6 (D1, 35 s)"), ("d2", "Table 9 (D2)")]:

@@ -234,6 +234,28 @@ TEST_F(Cli, EvaluateS1Json) {
   EXPECT_TRUE(j["published"]["position"]["settling_time"].is_number());
 }
 
+TEST_F(Cli, EvaluateComparesTable9sRecoveryTimeOnThePapersOutputGrid) {
+  // The paper samples D2's recovery on its 0.01 s output grid: its value is compared with qtune's on that
+  // grid.
+  const Result r = Run({"evaluate", "--params", "smc-pso", "--scenario", "d2", "--format", "json"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  const json j = ParseJson(r);
+  ASSERT_TRUE(j.contains("published"));
+  EXPECT_FALSE(j["published"].contains("recovery_time"));
+  double paper = 0.0;
+  const json table9 = json::parse(ReadAll(fs::path(QTUNE_SOURCE_DATA_DIR) / "published" / "table9_d2.json"));
+  for (const auto& row : table9["rows"])
+    if (row["controller"] == "smc" && row["set"] == "pso") paper = row["recovery_time"].get<double>();
+  ASSERT_GT(paper, 0.0);
+  EXPECT_EQ(j["published"]["recovery_time_output_grid"].get<double>(), paper);
+  const Result t = Run({"evaluate", "--params", "smc-pso", "--scenario", "d2"});
+  ASSERT_EQ(t.code, 0) << t.err;
+  bool row = false;
+  for (const std::string& line : Lines(t.out))
+    if (line.rfind("recovery_time_output_grid ", 0) == 0 && line.find('%') != std::string::npos) row = true;
+  EXPECT_TRUE(row) << "no comparison row for the output-grid recovery time:\n" << t.out;
+}
+
 TEST_F(Cli, EvaluateWithAParameterFileAndAScenarioFile) {
   const Result r = Run({"evaluate", "--controller", "smc", "--params",
                         (kFixtures / "params" / "smc-custom.json").string(), "--scenario",
@@ -272,7 +294,11 @@ TEST_F(Cli, EvaluateWritesTheTrajectoryCsv) {
   ASSERT_TRUE(fs::exists(csv));
   const auto lines = Lines(ReadAll(csv));
   ASSERT_GT(lines.size(), 100u);
-  EXPECT_EQ(lines[0].rfind("t,X,Y,Z", 0), 0u) << lines[0];
+  // Every column names its unit (the 31 of a D1-style run with wind and normalized inputs).
+  EXPECT_EQ(lines[0].rfind("t [s],X [m],Y [m],Z [m],Vx [m/s],", 0), 0u) << lines[0];
+  for (const std::string& h : Split(lines[0], ','))
+    EXPECT_EQ(h.back(), ']') << "no unit in column '" << h << "'";
+  EXPECT_NE(lines[0].find(",U4 [N m],"), std::string::npos) << lines[0];
   const std::size_t columns = Split(lines[0], ',').size();
   EXPECT_EQ(columns, 31u);  // the 24 standard columns, the wind force (3) and the normalized inputs (4)
   double previous = -1.0;
@@ -1130,6 +1156,11 @@ TEST_F(Cli, APluginAddsAControllerAnOptimizerAndAMetricToEveryCommand) {
   ExpectError(Run({"--plugin", (dir_ / "none.so").string(), "list"}), 1, {"none.so: no such plug-in file"});
   ExpectError(Run({"--plugin", spec.string(), "list"}), 1, {"pd-study.json: cannot load the plug-in"});
   ExpectError(Run({"--plugin", plugin, "--plugin", plugin, "list"}), 1, {"already loaded"});
+  // The same plug-in under another path registers 'pd' twice: its registration fails, and says why.
+  const fs::path copy = dir_ / "copy.so";
+  fs::copy_file(plugin, copy);
+  ExpectError(Run({"--plugin", plugin, "--plugin", copy.string(), "list"}), 1,
+              {"copy.so: the plug-in's registration failed:", "pd"});
 }
 
 TEST_F(Cli, ControllerDefaultsToTheParameterSetsAndCrs2NeedsNoPrefix) {
@@ -1221,7 +1252,7 @@ TEST_F(Cli, TrajectoryOnAnOutputGridAndEmptyNumbersRejected) {
   ASSERT_EQ(r.code, 0) << r.err;
   const auto lines = Lines(ReadAll(file));
   ASSERT_EQ(lines.size(), 1u + 3501u);  // the header, then t = 0, 0.01, ..., 35 s
-  EXPECT_EQ(lines[0].rfind("t,X,Y,Z,", 0), 0u);
+  EXPECT_EQ(lines[0].rfind("t [s],X [m],Y [m],Z [m],", 0), 0u);
   for (std::size_t k = 1; k < lines.size(); k += 700)
     EXPECT_NEAR(std::stod(Split(lines[k], ',')[0]), 0.01 * static_cast<double>(k - 1), 1e-9) << lines[k];
   EXPECT_LT(fs::file_size(file), 3u << 20) << "every recorded sample of the SMC D2 run is about 106 MB";
@@ -1252,9 +1283,9 @@ TEST_F(Cli, TrajectoryCarriesTheWindForceAndTheNormalizedInputs) {
   ASSERT_EQ(lines.size(), 1u + 3501u);
   const auto header = Split(lines[0], ',');
   ASSERT_EQ(header.size(), 31u);
-  EXPECT_EQ(header[24], "Fw_x");
-  EXPECT_EQ(header[27], "U1_n");
-  EXPECT_EQ(header[30], "U4_n");
+  EXPECT_EQ(header[24], "Fw_x [N]");
+  EXPECT_EQ(header[27], "U1_n [1]");
+  EXPECT_EQ(header[30], "U4_n [1]");
   const double bounds[4] = {17.658, 8.829, 8.829, 1.177};  // Table 2
   double ju = 0.0, t_prev = 0.0, rate_prev = 0.0;
   for (std::size_t k = 1; k < lines.size(); ++k) {

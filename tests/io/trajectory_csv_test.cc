@@ -86,7 +86,7 @@ TEST_F(TrajectoryCsv, WithoutExtrasTheStandardColumnsOnly) {
   const auto rows = ReadCsv(file);
   ASSERT_EQ(rows.size(), 42u);
   EXPECT_EQ(rows[0].size(), 24u);
-  EXPECT_EQ(rows[0].back(), "psi_ref");
+  EXPECT_EQ(rows[0].back(), "psi_ref [rad]");
   for (const auto& row : rows) EXPECT_EQ(row.size(), 24u);
 }
 
@@ -102,7 +102,8 @@ TEST_F(TrajectoryCsv, WindAndNormalizedInputsOnTheSamplesAndOnAGrid) {
     ASSERT_EQ(rows.size(), grid ? 162u : 42u);
     ASSERT_EQ(rows[0].size(), 31u);
     const std::vector<std::string> tail(rows[0].begin() + 24, rows[0].end());
-    EXPECT_EQ(tail, (std::vector<std::string>{"Fw_x", "Fw_y", "Fw_z", "U1_n", "U2_n", "U3_n", "U4_n"}));
+    EXPECT_EQ(tail, (std::vector<std::string>{"Fw_x [N]", "Fw_y [N]", "Fw_z [N]", "U1_n [1]", "U2_n [1]",
+                                              "U3_n [1]", "U4_n [1]"}));
     double peak = 0.0;
     for (std::size_t k = 1; k < rows.size(); ++k) {
       ASSERT_EQ(rows[k].size(), 31u);
@@ -127,7 +128,7 @@ TEST_F(TrajectoryCsv, OnlyTheRequestedGroup) {
   WriteTrajectoryCsv(Ramp(), file, std::nullopt, {Wind(), std::nullopt});
   const auto rows = ReadCsv(file);
   ASSERT_EQ(rows[0].size(), 27u);
-  EXPECT_EQ(rows[0].back(), "Fw_z");
+  EXPECT_EQ(rows[0].back(), "Fw_z [N]");
 }
 
 TEST_F(TrajectoryCsv, NonPositiveBoundsRejected) {

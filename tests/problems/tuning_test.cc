@@ -163,9 +163,9 @@ TEST(TuningProblem, AWarmWorkspaceEvaluatesOnAnotherThreadWithoutAllocating) {
 
 TEST(TuningProblem, BatchesOnTwoPersistentWorkersAllocateNothingAfterTheFirst) {
   // The Evaluator keeps its worker threads and one workspace per worker for the whole run, so after the first
-  // batch (which warms each workspace) an evaluation on either worker allocates nothing: all a batch allocates is
-  // the vector of results it returns. Before the worker pool, a batch of 30 PID candidates on 2 threads cost
-  // about 400 allocations (fresh threads, fresh thread-local buffers).
+  // batch (which warms each workspace) an evaluation on either worker allocates nothing: all a batch
+  // allocates is the vector of results it returns. Before the worker pool, a batch of 30 PID candidates on 2
+  // threads cost about 400 allocations (fresh threads, and fresh buffers for each).
   const auto plant = io::DefaultPlantParams();
   const auto scenario = io::ShippedScenario("s1-tuning");
   for (const char* name : {"pid", "smc"}) {

@@ -104,6 +104,12 @@ std::optional<json> PublishedResults(std::string_view scenario, const sim::Param
     const json row = FindRow(ReadPublishedTable("table9_d2.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out = WithoutKeys(row, {"controller", "set"});
+    // Table 9's recovery time is read on the paper's 0.01 s output grid (docs/model.md section 4): it is
+    // compared with qtune's recovery on the same grid, not with the continuous-time one.
+    if (out.contains("recovery_time")) {
+      out["recovery_time_output_grid"] = out["recovery_time"];
+      out.erase("recovery_time");
+    }
   } else if (scenario == "d3") {
     const json row = FindRow(ReadPublishedTable("table10_d3.json"), controller, which);
     if (row.is_null()) return std::nullopt;

@@ -30,28 +30,34 @@ void WriteTrajectoryCsv(const sim::Trajectory& tr, const std::filesystem::path& 
   if (!raw) throw InvalidInput(fmt::format("{}: cannot write file", file.string()));
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> out(raw, &std::fclose);
   try {
-  fmt::print(out.get(), "t,X,Y,Z,Vx,Vy,Vz,phi,theta,psi,p,q,r,U1,U2,U3,U4,Xd,Yd,Zd,psi_d,phi_ref,theta_ref,psi_ref{}{}\n",
-             extras.wind ? ",Fw_x,Fw_y,Fw_z" : "", extras.input_bounds ? ",U1_n,U2_n,U3_n,U4_n" : "");
-  // The optional channels of a row at time t whose inputs are u[0..3].
-  auto print_extras = [&](double t, const double* u) {
-    if (extras.wind) {
-      const Eigen::Vector3d f = extras.wind->ForceAt(t);
-      fmt::print(out.get(), ",{:.17g},{:.17g},{:.17g}", f[0], f[1], f[2]);
-    }
-    if (extras.input_bounds)
-      for (int k = 0; k < 4; ++k) fmt::print(out.get(), ",{:.17g}", u[k] / (*extras.input_bounds)[k]);
-  };
-  if (!output_interval) {
-    for (std::size_t i = 0; i < tr.size(); ++i) {
-      fmt::print(out.get(), "{:.17g}", tr.t[i]);
-      for (const auto& v : tr.x) fmt::print(out.get(), ",{:.17g}", v[i]);
-      for (const auto& v : tr.u) fmt::print(out.get(), ",{:.17g}", v[i]);
-      for (const auto& v : tr.ref) fmt::print(out.get(), ",{:.17g}", v[i]);
-      for (const auto& v : tr.eta_ref) fmt::print(out.get(), ",{:.17g}", v[i]);
-      const double u[4] = {tr.u[0][i], tr.u[1][i], tr.u[2][i], tr.u[3][i]};
-      print_extras(tr.t[i], u);
-      fmt::print(out.get(), "\n");
-    }
+    // Each column's unit in its name, "name [unit]" as the tables print them ([1]: a dimensionless ratio).
+    fmt::print(
+        out.get(),
+        "t [s],X [m],Y [m],Z [m],Vx [m/s],Vy [m/s],Vz [m/s],phi [rad],theta [rad],psi [rad],p [rad/s],"
+        "q [rad/s],r [rad/s],U1 [N],U2 [N],U3 [N],U4 [N m],Xd [m],Yd [m],Zd [m],psi_d [rad],phi_ref [rad],"
+        "theta_ref [rad],psi_ref [rad]{}{}\n",
+        extras.wind ? ",Fw_x [N],Fw_y [N],Fw_z [N]" : "",
+        extras.input_bounds ? ",U1_n [1],U2_n [1],U3_n [1],U4_n [1]" : "");
+    // The optional channels of a row at time t whose inputs are u[0..3].
+    auto print_extras = [&](double t, const double* u) {
+      if (extras.wind) {
+        const Eigen::Vector3d f = extras.wind->ForceAt(t);
+        fmt::print(out.get(), ",{:.17g},{:.17g},{:.17g}", f[0], f[1], f[2]);
+      }
+      if (extras.input_bounds)
+        for (int k = 0; k < 4; ++k) fmt::print(out.get(), ",{:.17g}", u[k] / (*extras.input_bounds)[k]);
+    };
+    if (!output_interval) {
+      for (std::size_t i = 0; i < tr.size(); ++i) {
+        fmt::print(out.get(), "{:.17g}", tr.t[i]);
+        for (const auto& v : tr.x) fmt::print(out.get(), ",{:.17g}", v[i]);
+        for (const auto& v : tr.u) fmt::print(out.get(), ",{:.17g}", v[i]);
+        for (const auto& v : tr.ref) fmt::print(out.get(), ",{:.17g}", v[i]);
+        for (const auto& v : tr.eta_ref) fmt::print(out.get(), ",{:.17g}", v[i]);
+        const double u[4] = {tr.u[0][i], tr.u[1][i], tr.u[2][i], tr.u[3][i]};
+        print_extras(tr.t[i], u);
+        fmt::print(out.get(), "\n");
+      }
   } else if (tr.size() > 0) {
     // Rows on the uniform grid t0 + k dt; i is the recorded sample at or before the row's time.
     const double t0 = tr.t.front(), t1 = tr.t.back(), dt = *output_interval;

@@ -10,8 +10,10 @@
 
 namespace qtune::io {
 
-// Published values for `scenario` (s1, d1, d2, d3) and a parameter set, or nullopt when the set is not one of
-// the published sets (recognized by its values, not its name) or the paper has no such row.
+// Published values for `scenario` (s1, d1, d2, d3) and a parameter set, under the keys of qtune's own output
+// that they are comparable with (D2's recovery time as recovery_time_output_grid: the paper samples it on its
+// 0.01 s grid), or nullopt when the set is not one of the published sets (recognized by its values, not its
+// name) or the paper has no such row.
 std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const sim::ParameterSet& set);
 
 // One table of data/published/ (e.g. "table9_d2.json"): an object whose "rows" is an array of objects with a

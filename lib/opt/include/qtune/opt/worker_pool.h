@@ -1,12 +1,12 @@
-// A fixed set of worker threads that live as long as the pool, for the Evaluator's batches (solver.h): a batch
-// costs a wake-up and a join, not the creation of threads, and whatever a worker keeps between batches (its
-// workspace, the thread-local buffers of the simulation) stays warm, so an evaluation allocates nothing after a
-// worker's first (docs/architecture.md "The hot path").
+// A fixed set of worker threads that live as long as the pool, for the Evaluator's batches (solver.h): a
+// batch costs a wake-up and a join, not the creation of threads, and what a worker keeps between batches (its
+// workspace: the candidate's parameter set and trajectory, opt::Workspace) stays warm, so an evaluation
+// allocates nothing after a worker's first (docs/architecture.md "The hot path"). Nothing is thread-local.
 //
-// Ownership and threads: the pool owns its size() - 1 background threads; worker 0 is the thread that calls Run.
-// Run may be called from any thread, one batch at a time (concurrent calls wait for each other), so one pool can
-// serve several runs in turn (SolveOptions::pool). Destroying the pool joins its threads; it must not be destroyed
-// during a Run.
+// Ownership and threads: the pool owns its size() - 1 background threads; worker 0 is the thread that calls
+// Run. Run may be called from any thread, one batch at a time (concurrent calls wait for each other), so one
+// pool can serve several runs in turn (SolveOptions::pool). Destroying the pool joins its threads; it must
+// not be destroyed during a Run.
 #pragma once
 
 #include <condition_variable>
