@@ -9,6 +9,7 @@ set_tests_properties(
     Envelope.ThreadsDoNotChangeTheEnvelopeAndSectorEdgesSeparateTheClasses
     Install.ExampleBuildsAgainstTheInstalledPackage
     Cli.ReproduceRunsTheWholeStudy
+    Reproduce.ThreadsDoNotChangeTheResultsAndAStudyDirectoryResumes
     StudyCli.KillNineAtAnyMomentThenResumeGivesTheUninterruptedTables
     StudyCli.ThreadCountShardsAndMergeGiveTheSameTables
     StudyCli.MpiRanksGiveTheSameTablesAsOneProcess

@@ -47,16 +47,14 @@ void ExpectSameResults(const Reproduction& a, const Reproduction& b) {
         EXPECT_EQ(a.tables[t].rows[r].values[v].qtune, b.tables[t].rows[r].values[v].qtune) << a.tables[t].id;
 }
 
-class Reproduce : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() { result_ = new Reproduction(ReproducePaper(Short(2))); }
-  static void TearDownTestSuite() { delete result_; }
-  static const Reproduction& R() { return *result_; }
-  static Reproduction* result_;
-};
-Reproduction* Reproduce::result_ = nullptr;
+// One reproduction for the checks of what it holds (the sanitized pass runs this one; the thread and resume
+// test below, three more reproductions, is labelled long in tests/ctest_properties.cmake).
+const Reproduction& R() {
+  static const Reproduction r = ReproducePaper(Short(2));
+  return r;
+}
 
-TEST_F(Reproduce, TunesThePapersFamiliesAndSelectsTheLowerJ) {
+TEST(Reproduce, TunesThePapersFamiliesSelectsTheLowerJAndTablesHoldTheEvaluations) {
   const Reproduction& r = R();
   ASSERT_EQ(r.families.size(), 4u);
   const char* order[] = {"pid", "lqr", "hinf", "smc"};
@@ -86,10 +84,8 @@ TEST_F(Reproduce, TunesThePapersFamiliesAndSelectsTheLowerJ) {
   }
   ASSERT_EQ(r.runs.size(), 8u);  // every run, with its trace
   for (const auto& run : r.runs) EXPECT_EQ(run.trace.size(), 60u) << run.problem << " " << run.optimizer;
-}
 
-TEST_F(Reproduce, TablesHoldTheEvaluationsBesideThePapersValues) {
-  const Reproduction& r = R();
+  // The tables.
   ASSERT_EQ(r.tables.size(), 5u);
   const char* ids[] = {"table6", "table7", "table8", "table9", "table10"};
   for (std::size_t t = 0; t < 5; ++t) EXPECT_EQ(r.tables[t].id, ids[t]);
@@ -126,7 +122,7 @@ TEST_F(Reproduce, TablesHoldTheEvaluationsBesideThePapersValues) {
   EXPECT_TRUE(r.tables[3].rows[0].values[4].paper.has_value());
 }
 
-TEST_F(Reproduce, ThreadsDoNotChangeTheResultsAndAStudyDirectoryResumes) {
+TEST(Reproduce, ThreadsDoNotChangeTheResultsAndAStudyDirectoryResumes) {
   const fs::path dir = fs::temp_directory_path() / ("qtune-reproduction-test-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   ReproductionOptions o = Short(1);
