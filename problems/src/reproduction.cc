@@ -43,14 +43,6 @@ ComparedValue Compare(std::string column, std::string unit, std::optional<double
   return c;
 }
 
-// The paper's row of `table` for a controller and set, or null.
-json PaperRow(const json& table, std::string_view controller, std::string_view set) {
-  for (const auto& r : table["rows"]) {
-    if (r.value("controller", "") == controller && r.value("set", "") == set) return r;
-  }
-  return json();
-}
-
 // The value of a reported metric for one evaluation, by its path in the metric table.
 const sim::ReportedMetric& Metric(std::string_view path, sim::MetricsKind kind) {
   const sim::ReportedMetric* m = sim::FindReportedMetric(path, kind);
@@ -58,8 +50,8 @@ const sim::ReportedMetric& Metric(std::string_view path, sim::MetricsKind kind) 
   return *m;
 }
 
-// Tables 7-10: per family the selected and the published set, against the paper's PSO row. `paper_key` maps a
-// metric path to the paper's key path ("position.rise_time" -> position/rise_time).
+// Tables 7-10: per family the selected and the published set, against the paper's PSO row. Each column pairs
+// a metric path with the paper's key path ("recovery_time_output_grid" with "recovery_time").
 template <class Responses>
 ComparedTable ScenarioTable(std::string id, std::string scenario, std::string title, const json& published,
                             const std::vector<ReproducedFamily>& families, sim::MetricsKind kind,
@@ -72,7 +64,7 @@ ComparedTable ScenarioTable(std::string id, std::string scenario, std::string ti
                   "re-evaluated by qtune",
                   {}};
   for (const ReproducedFamily& f : families) {
-    const json paper = PaperRow(published, f.controller, "pso");
+    const json paper = io::PublishedRow(published, f.controller, "pso");
     for (const char* set : {"selected", "published"}) {
       ComparedRow row{f.controller, set, {}};
       const ScenarioResponses& r =
@@ -219,9 +211,7 @@ Reproduction ReproducePaper(const ReproductionOptions& o) {
         "re-evaluated by qtune, against the paper's baseline, GA and PSO columns",
         {}};
     for (const ReproducedFamily& f : out.families) {
-      json paper;
-      for (const auto& r : table6["rows"])
-        if (r.value("controller", "") == f.controller) paper = r;
+      const json paper = io::PublishedRow(table6, f.controller, "");
       auto column = [&](const char* key) {
         return paper.is_object() && paper.contains(key) ? PaperValue(paper[key]) : std::nullopt;
       };

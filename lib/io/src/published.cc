@@ -16,15 +16,6 @@ namespace {
 
 using nlohmann::json;
 
-// The row of `table` for controller/set, or null.
-json FindRow(const json& table, std::string_view controller, std::string_view set) {
-  if (!table.is_object() || !table.contains("rows")) return json();
-  for (const auto& row : table["rows"]) {
-    if (row.value("controller", "") == controller && row.value("set", "") == set) return row;
-  }
-  return json();
-}
-
 // Every published value is a number, or null for the paper's dash; the only strings are names. A value of
 // another type would silently drop out of the comparison.
 void RequireNumericLeaves(const qtune::json::Value& v, std::string_view key) {
@@ -47,6 +38,14 @@ json WithoutKeys(json row, std::initializer_list<const char*> keys) {
 }
 
 }  // namespace
+
+json PublishedRow(const json& table, std::string_view controller, std::string_view set) {
+  if (!table.is_object() || !table.contains("rows")) return json();
+  for (const auto& row : table["rows"]) {
+    if (row.value("controller", "") == controller && row.value("set", "") == set) return row;
+  }
+  return json();
+}
 
 json ReadPublishedTable(const char* file) {
   const std::filesystem::path p = io::DataDir() / "published" / file;
@@ -87,13 +86,13 @@ std::optional<json> PublishedResults(std::string_view scenario, const sim::Param
 
   json out;
   if (scenario == "s1") {
-    const json row = FindRow(ReadPublishedTable("table7_s1.json"), controller, which);
+    const json row = PublishedRow(ReadPublishedTable("table7_s1.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out = WithoutKeys(row, {"controller", "set"});
   } else if (scenario == "d1") {
-    const json row = FindRow(ReadPublishedTable("table8_d1.json"), controller, which);
-    const json pos = FindRow(ReadPublishedTable("tableA5_d1_position.json"), controller, which);
-    const json att = FindRow(ReadPublishedTable("tableA6_d1_attitude.json"), controller, which);
+    const json row = PublishedRow(ReadPublishedTable("table8_d1.json"), controller, which);
+    const json pos = PublishedRow(ReadPublishedTable("tableA5_d1_position.json"), controller, which);
+    const json att = PublishedRow(ReadPublishedTable("tableA6_d1_attitude.json"), controller, which);
     if (row.is_null() && pos.is_null() && att.is_null()) return std::nullopt;
     if (!row.is_null()) out = WithoutKeys(row, {"controller", "set"});
     json channels = json::object();
@@ -101,7 +100,7 @@ std::optional<json> PublishedResults(std::string_view scenario, const sim::Param
     if (!att.is_null()) channels.update(att["channels"]);
     out["channels"] = channels;
   } else if (scenario == "d2") {
-    const json row = FindRow(ReadPublishedTable("table9_d2.json"), controller, which);
+    const json row = PublishedRow(ReadPublishedTable("table9_d2.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out = WithoutKeys(row, {"controller", "set"});
     // Table 9's recovery time is read on the paper's 0.01 s output grid (docs/model.md section 4): it is
@@ -111,7 +110,7 @@ std::optional<json> PublishedResults(std::string_view scenario, const sim::Param
       out.erase("recovery_time");
     }
   } else if (scenario == "d3") {
-    const json row = FindRow(ReadPublishedTable("table10_d3.json"), controller, which);
+    const json row = PublishedRow(ReadPublishedTable("table10_d3.json"), controller, which);
     if (row.is_null()) return std::nullopt;
     out["summary"] = WithoutKeys(row, {"controller", "set", "failed_sectors"});
   } else {

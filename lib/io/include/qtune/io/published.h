@@ -22,4 +22,8 @@ std::optional<nlohmann::json> PublishedResults(std::string_view scenario, const 
 // value").
 nlohmann::json ReadPublishedTable(const char* file);
 
+// The row of a table ReadPublishedTable returned for `controller` and `set` ("pso", "baseline", ...; "" for
+// Table 6, whose rows have no set), or null when the table has none.
+nlohmann::json PublishedRow(const nlohmann::json& table, std::string_view controller, std::string_view set);
+
 }  // namespace qtune::io
