@@ -93,20 +93,11 @@ int RunCompare(const CompareOptions& o) {
     opt::ProgressSink progress(fmt::format("{} on {}", names[i], problem->Name()), options.budget);
     opt::TeeSink sink({&curves[i], csv.get(), o.quiet ? nullptr : &progress});
     const opt::SolveResult r = solvers[i]->Solve(*problem, options, &sink);
-    json best = json::object(), on_box = json::object(), parts = json::object();
-    const auto parameter_names = problem->ParameterNames();
-    const opt::Bounds box = problem->GetBounds();
-    for (std::size_t k = 0; k < parameter_names.size() && k < std::size_t(r.best_x.size()); ++k) {
-      const auto e = static_cast<Eigen::Index>(k);
-      best[parameter_names[k]] = Number(r.best_x[e]);
-      if (const std::string_view hit = BoundHit(r.best_x[e], box.lower[e], box.upper[e]); !hit.empty())
-        on_box[parameter_names[k]] = std::string(hit);
-    }
-    for (const auto& [k, v] : r.best.metrics) parts[std::string(k)] = Number(v);
+    const BestPointJson point = BestPointOf(*problem, r);
     runs.push_back({{"optimizer", names[i]},
-                    {"best_parameters", best},
-                    {"best_parameters_on_bounds", on_box},
-                    {"best_metrics", parts},
+                    {"best_parameters", point.parameters},
+                    {"best_parameters_on_bounds", point.on_bounds},
+                    {"best_metrics", point.metrics},
                     {"best_cost", Number(r.best.cost)},
                     {"best_status", std::string(opt::EvalStatusName(r.best.status))},
                     {"evaluations", r.evaluations},

@@ -76,18 +76,10 @@ int RunOptimize(const OptimizeOptions& o) {
   const opt::SolveResult r = solver->Solve(*problem, options, &sink);
   const bool has_best = r.evaluations > 0 && r.best_x.size() == problem->Dimension();
 
-  json best = json::object();
-  json on_box = json::object();  // the coordinates of the best point that lie on a bound of the box
+  const BestPointJson point = BestPointOf(*problem, r);
+  const json& best = point.parameters;
+  const json& on_box = point.on_bounds;  // the coordinates of the best point that lie on a bound of the box
   const auto names = problem->ParameterNames();
-  const opt::Bounds box = problem->GetBounds();
-  for (std::size_t i = 0; i < names.size() && i < std::size_t(r.best_x.size()); ++i) {
-    const auto k = static_cast<Eigen::Index>(i);
-    best[names[i]] = Number(r.best_x[k]);
-    if (const std::string_view hit = BoundHit(r.best_x[k], box.lower[k], box.upper[k]); !hit.empty())
-      on_box[names[i]] = std::string(hit);
-  }
-  json metrics = json::object();
-  for (const auto& [k, v] : r.best.metrics) metrics[std::string(k)] = Number(v);
   json doc = {
       {"problem", problem->Name()},
       {"optimizer", r.solver},
@@ -106,7 +98,7 @@ int RunOptimize(const OptimizeOptions& o) {
       {"best_status", has_best ? json(std::string(opt::EvalStatusName(r.best.status))) : json(nullptr)},
       {"best_parameters", best},
       {"best_parameters_on_bounds", on_box},
-      {"best_metrics", metrics},
+      {"best_metrics", point.metrics},
       {"cost_unit", problem->CostUnit()},
       {"problem_definition", json::parse(problem->Definition())}};
   if (!o.out.empty()) {

@@ -109,6 +109,20 @@ std::string ParameterUnit(const opt::Problem& problem, std::size_t i) {
   return unit.empty() ? "" : "[" + unit + "]";
 }
 
+BestPointJson BestPointOf(const opt::Problem& problem, const opt::SolveResult& result) {
+  BestPointJson out;
+  const std::vector<std::string> names = problem.ParameterNames();
+  const opt::Bounds box = problem.GetBounds();
+  for (std::size_t i = 0; i < names.size() && i < std::size_t(result.best_x.size()); ++i) {
+    const auto k = static_cast<Eigen::Index>(i);
+    out.parameters[names[i]] = Number(result.best_x[k]);
+    if (const std::string_view hit = BoundHit(result.best_x[k], box.lower[k], box.upper[k]); !hit.empty())
+      out.on_bounds[names[i]] = std::string(hit);
+  }
+  for (const auto& [k, v] : result.best.metrics) out.metrics[std::string(k)] = Number(v);
+  return out;
+}
+
 std::string Cell(const json& v, int precision) {
   if (v.is_number()) return fmt::format("{:.{}g}", v.get<double>(), precision);
   if (v.is_null()) return "-";

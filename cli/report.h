@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "qtune/opt/problem.h"
+#include "qtune/opt/solver.h"
 #include "qtune/sim/evaluate.h"
 
 namespace qtune::cli {
@@ -34,6 +35,13 @@ std::string Cell(const json& v, int precision = 5);
 std::string_view BoundHit(double x, double lower, double upper);
 // The unit of a tuning problem's parameter i in brackets ("[1/s^2]"), "" without one (a test function).
 std::string ParameterUnit(const opt::Problem& problem, std::size_t i);
+
+// A run's best point as optimize and compare print it: the parameters by name, those on a bound of the box
+// ("lower"/"upper", BoundHit) and the best evaluation's metrics (J's parts, or each term's metric).
+struct BestPointJson {
+  json parameters = json::object(), on_bounds = json::object(), metrics = json::object();
+};
+BestPointJson BestPointOf(const opt::Problem& problem, const opt::SolveResult& result);
 
 // Prints "key  qtune  paper  deviation" rows for every numeric leaf of `paper` that `ours` also has (by key
 // path), to `out`.
